@@ -1,0 +1,1 @@
+"""Grasp policies and the shared grasp vocabulary (Grasp, GripperSpec)."""
