@@ -1,0 +1,114 @@
+"""Configuration of the asset pipeline: what every object goes through, and per-object options.
+
+Both are frozen and JSON-serialisable because they are part of the cache key: change a field
+and every affected object is rebuilt, never silently reused.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from harness.errors import ConfigError
+
+ScaleMode = Literal["auto"] | float
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """Settings shared by every object of a build.
+
+    Attributes:
+        coacd_threshold: CoACD concavity threshold; 0.05 keeps a mug handle as separate hulls.
+        coacd_seed: CoACD's seed; the same seed gives bit-identical hulls.
+        coacd_max_hulls: cap on hull count (-1: none). Capping inflates hull volume.
+        coacd_resolution: CoACD's sampling resolution for its concavity metric.
+        coacd_mcts_iterations: CoACD's MCTS iterations; its run time scales with this.
+        coacd_mcts_max_depth: CoACD's MCTS search depth (cuts looked ahead per step).
+        max_faces: meshes with more faces are decimated before decomposition.
+        simplify_tolerance_m: largest allowed surface deviation of the decimated mesh (two-sided,
+            sampled Hausdorff). 1 mm is below the 2F-85 pad's compliance and the depth camera's noise.
+        min_hull_volume_m3: CoACD parts smaller than this are dropped (they crash MuJoCo's inertia).
+        min_hull_extent_m: parts thinner than this are dropped (coplanar hulls fail to compile).
+        sdf_samples_longest_axis: SDF grid resolution on the longest padded axis (authors: 128).
+        sdf_padding_m: grid padding beyond the mesh bounds on each side (authors: 0.03 m).
+        surface_samples: points sampled on the surface, with normals.
+        max_stable_poses: keep at most this many distinct resting poses.
+    """
+
+    coacd_threshold: float = 0.05
+    coacd_seed: int = 0
+    coacd_max_hulls: int = -1
+    coacd_resolution: int = 2000
+    coacd_mcts_iterations: int = 150
+    coacd_mcts_max_depth: int = 3
+    max_faces: int = 4000
+    simplify_tolerance_m: float = 0.001
+    min_hull_volume_m3: float = 1e-9
+    min_hull_extent_m: float = 5e-4
+    sdf_samples_longest_axis: int = 128
+    sdf_padding_m: float = 0.03
+    surface_samples: int = 4096
+    max_stable_poses: int = 5
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.coacd_threshold <= 1.0:
+            raise ConfigError(f"coacd_threshold must be in (0, 1], got {self.coacd_threshold}")
+        if self.max_faces < 100:
+            raise ConfigError(f"max_faces must be at least 100, got {self.max_faces}")
+        if self.simplify_tolerance_m <= 0:
+            raise ConfigError(f"simplify_tolerance_m must be positive, got {self.simplify_tolerance_m}")
+        if self.sdf_samples_longest_axis < 8:
+            raise ConfigError(f"sdf_samples_longest_axis must be at least 8, got {self.sdf_samples_longest_axis}")
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class ObjectOptions:
+    """Per-object options of an import.
+
+    Attributes:
+        scale: multiply vertices by this to get metres, or "auto" to detect mm/cm by size.
+        density_kg_m3: bulk density; ignored when mass_kg is given.
+        mass_kg: total mass; the density is then derived from it.
+        friction: sliding friction coefficient of the object's surface.
+    """
+
+    scale: ScaleMode = 1.0
+    density_kg_m3: float = 500.0
+    mass_kg: float | None = None
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.scale != "auto" and (
+            not isinstance(self.scale, int | float) or not math.isfinite(self.scale) or self.scale <= 0
+        ):
+            raise ConfigError(f"scale must be a positive number or 'auto', got {self.scale!r}")
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> ObjectOptions:
+        return cls(**data)
+
+
+def parse_scale(text: str) -> ScaleMode:
+    """Parse a --scale value: 'auto', a number, or a unit name (mm, cm, m)."""
+    units = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+    t = text.strip().lower()
+    if t == "auto":
+        return "auto"
+    if t in units:
+        return units[t]
+    try:
+        value = float(t)
+    except ValueError:
+        raise ConfigError(f"--scale {text!r} is not valid; use 'auto', a number or one of {sorted(units)}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise ConfigError(f"--scale must be positive, got {text!r}")
+    return value

@@ -1,0 +1,83 @@
+"""Signed-distance grids and surface samples: the object geometry that PCR and C-SJO query.
+
+The grid follows the authors' recipe (method-facts §2.1): axis-aligned over the mesh bounds
+padded by 3 cm, one uniform step so that the longest padded axis has about 128 samples,
+negative inside. The sign comes from libigl's fast winding number, which stays right on meshes
+with small cavities where ray parity or normal-based signs flip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import igl
+import numpy as np
+import trimesh
+
+
+@dataclass(frozen=True)
+class SdfGrid:
+    """A signed distance field sampled on a regular grid in the object frame.
+
+    Attributes:
+        values: signed distances in metres, shape (X, Y, Z), float32; negative inside.
+        origin_m: object-frame position of sample [0, 0, 0], shape (3,).
+        step_m: grid spacing, the same on every axis.
+    """
+
+    values: np.ndarray
+    origin_m: np.ndarray
+    step_m: float
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        x, y, z = self.values.shape
+        return int(x), int(y), int(z)
+
+    def points(self) -> np.ndarray:
+        """Object-frame coordinates of every sample, shape (X, Y, Z, 3)."""
+        axes = [self.origin_m[i] + self.step_m * np.arange(n) for i, n in enumerate(self.shape)]
+        return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+
+    def query(self, points_m: np.ndarray) -> np.ndarray:
+        """Trilinear interpolation at object-frame points (N, 3); clamps outside the grid."""
+        idx = (np.asarray(points_m, np.float64) - self.origin_m) / self.step_m
+        upper = np.array(self.shape, np.float64) - 1.0
+        idx = np.clip(idx, 0.0, upper)
+        lo = np.minimum(np.floor(idx).astype(np.int64), np.array(self.shape) - 2)
+        frac = idx - lo
+        out = np.zeros(len(idx))
+        for dx in (0, 1):
+            for dy in (0, 1):
+                for dz in (0, 1):
+                    w = (
+                        (frac[:, 0] if dx else 1 - frac[:, 0])
+                        * (frac[:, 1] if dy else 1 - frac[:, 1])
+                        * (frac[:, 2] if dz else 1 - frac[:, 2])
+                    )
+                    out += w * self.values[lo[:, 0] + dx, lo[:, 1] + dy, lo[:, 2] + dz]
+        return out
+
+
+def compute_sdf_grid(mesh: trimesh.Trimesh, *, samples_longest_axis: int, padding_m: float) -> SdfGrid:
+    """Sample the signed distance of a watertight mesh on the padded bounding-box grid."""
+    lo, hi = np.asarray(mesh.bounds[0], np.float64), np.asarray(mesh.bounds[1], np.float64)
+    lo, hi = lo - padding_m, hi + padding_m
+    step = float(np.max(hi - lo)) / samples_longest_axis
+    counts = np.floor((hi - lo) / step).astype(np.int64) + 1
+    grid = SdfGrid(values=np.zeros(tuple(counts), np.float32), origin_m=lo, step_m=step)
+    points = grid.points().reshape(-1, 3)
+    distances = igl.signed_distance(
+        points,
+        np.asarray(mesh.vertices, np.float64),
+        np.asarray(mesh.faces, np.int64),
+        sign_type=igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
+    )[0]
+    return SdfGrid(values=np.asarray(distances, np.float32).reshape(tuple(counts)), origin_m=lo, step_m=step)
+
+
+def sample_surface(mesh: trimesh.Trimesh, count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Area-uniform surface points (count, 3) with outward unit normals (count, 3), seeded."""
+    points, face_index = trimesh.sample.sample_surface(mesh, count, seed=seed)
+    normals = np.asarray(mesh.face_normals)[np.asarray(face_index)]
+    return np.asarray(points, np.float64), np.asarray(normals, np.float64)

@@ -1,0 +1,1 @@
+"""Simulation settings and run-time checks shared by every MuJoCo model the harness builds."""

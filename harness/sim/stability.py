@@ -1,0 +1,26 @@
+"""Detect a simulation that has gone unstable, from MuJoCo's own warning counters."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+
+def check_stable(model: mujoco.MjModel, data: mujoco.MjData) -> str | None:
+    """None if the simulation looks healthy, else a short reason.
+
+    Unhealthy: any `data.warning[i].number > 0` (named by its `mujoco.mjtWarning`, e.g.
+    mjWARN_BADQACC, which MuJoCo also logs to MUJOCO_LOG.TXT), or non-finite qpos, qvel or qacc.
+    `model` is accepted so callers can pass the pair they step; only `data` is read.
+    """
+    del model  # the state and counters live in data
+    reasons: list[str] = []
+    for index in range(int(mujoco.mjtWarning.mjNWARNING)):
+        stat = data.warning[index]
+        if stat.number > 0:
+            name = mujoco.mjtWarning(index).name
+            reasons.append(f"{name} x{stat.number} (info {stat.lastinfo})")
+    for label, values in (("qpos", data.qpos), ("qvel", data.qvel), ("qacc", data.qacc)):
+        if not np.all(np.isfinite(values)):
+            reasons.append(f"non-finite {label}")
+    return "; ".join(reasons) if reasons else None
