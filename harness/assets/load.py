@@ -81,7 +81,7 @@ def resolve_scale(extent_largest: float, scale: ScaleMode, source: str) -> float
         unit: f for unit, f in _UNIT_SCALES.items() if MIN_EXTENT_M <= extent_largest * f <= MAX_EXTENT_M
     }
     if not plausible:
-        _check_extent(extent_largest, source, explicit=True)
+        _check_extent(extent_largest, source, explicit=False)
     best = min(plausible, key=lambda u: abs(math.log(extent_largest * plausible[u] / TYPICAL_EXTENT_M)))
     return plausible[best]
 

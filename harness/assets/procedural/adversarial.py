@@ -13,7 +13,15 @@ import numpy as np
 import trimesh
 
 from harness.assets.procedural.family import Family
-from harness.assets.procedural.meshing import circle, finish, revolve, scale_to_extents, sweep_planar, tube, union
+from harness.assets.procedural.meshing import (
+    circle,
+    finish,
+    revolve,
+    scale_to_extents,
+    sweep_planar,
+    tube,
+    union,
+)
 
 #: Largest-extent limits of adversarial objects (m).
 ADVERSARIAL_MIN_EXTENT_M = 0.05
@@ -144,7 +152,7 @@ def build_knobby(p: Mapping[str, float]) -> trimesh.Trimesh:
     return finish(scale_to_extents(union(parts, "knobby"), _target_extents(p)), "knobby")
 
 
-_SHAPE_BOX = {"size_m": (0.06, 0.14), "mid_ratio": (0.6, 1.0), "flat_ratio": (0.35, 0.55)}
+_SHAPE_BOX = {"size_m": (0.06, 0.12), "mid_ratio": (0.7, 1.0), "flat_ratio": (0.45, 0.65)}
 _DENSITY_KG_M3 = (400.0, 1250.0)  # 3D-printed PLA, sparse infill to solid
 
 
@@ -152,31 +160,95 @@ def adversarial_families() -> tuple[Family, ...]:
     """The adversarial families, in a fixed order."""
     seed = {"noise_seed": (0.0, 9999.0)}
     return (
-        Family("blob", "adversarial", {**_SHAPE_BOX, **seed, "bump_frac": (0.45, 0.6)},
-               _DENSITY_KG_M3, build_blob, frozenset({"noise_seed"})),
-        Family("necked", "adversarial",
-               {"length_m": (0.07, 0.14), "lobe_a_frac": (0.18, 0.28), "lobe_b_frac": (0.15, 0.28),
-                "neck_frac": (0.25, 0.55), "split_frac": (0.4, 0.6), "flatten_ratio": (0.6, 1.0)},
-               _DENSITY_KG_M3, build_necked),
-        Family("thin_fin", "adversarial",
-               {"core_radius_m": (0.008, 0.015), "fin_length_m": (0.025, 0.05),
-                "fin_thickness_m": (0.002, 0.005), "fin_height_m": (0.02, 0.045),
-                "fin_count": (3.0, 5.0), "fin_tilt_deg": (0.0, 30.0)},
-               _DENSITY_KG_M3, build_thin_fin, frozenset({"fin_count"})),
-        Family("twisted", "adversarial",
-               {"height_m": (0.06, 0.14), "radius_m": (0.015, 0.03), "sides_count": (3.0, 5.0),
-                "lobe_frac": (0.08, 0.25), "twist_deg": (30.0, 180.0), "taper_frac": (0.0, 0.5)},
-               _DENSITY_KG_M3, build_twisted, frozenset({"sides_count"})),
-        Family("star", "adversarial",
-               {"outer_radius_m": (0.03, 0.065), "inner_frac": (0.3, 0.55), "points_count": (4.0, 7.0),
-                "thickness_m": (0.015, 0.05)},
-               _DENSITY_KG_M3, build_star, frozenset({"points_count"})),
-        Family("hook", "adversarial",
-               {"shank_length_m": (0.04, 0.09), "bend_radius_m": (0.015, 0.03), "bend_deg": (150.0, 240.0),
-                "rod_radius_m": (0.004, 0.008)},
-               _DENSITY_KG_M3, build_hook),
-        Family("knobby", "adversarial",
-               {**_SHAPE_BOX, **seed, "knob_count": (4.0, 8.0), "knob_radius_frac": (0.35, 0.6),
-                "knob_lift_frac": (0.4, 0.8)},
-               _DENSITY_KG_M3, build_knobby, frozenset({"noise_seed", "knob_count"})),
+        Family(
+            "blob",
+            "adversarial",
+            {**_SHAPE_BOX, **seed, "bump_frac": (0.45, 0.6)},
+            _DENSITY_KG_M3,
+            build_blob,
+            frozenset({"noise_seed"}),
+        ),
+        Family(
+            "necked",
+            "adversarial",
+            {
+                "length_m": (0.07, 0.14),
+                "lobe_a_frac": (0.18, 0.28),
+                "lobe_b_frac": (0.15, 0.28),
+                "neck_frac": (0.25, 0.55),
+                "split_frac": (0.4, 0.6),
+                "flatten_ratio": (0.6, 1.0),
+            },
+            _DENSITY_KG_M3,
+            build_necked,
+        ),
+        Family(
+            "thin_fin",
+            "adversarial",
+            {
+                "core_radius_m": (0.008, 0.015),
+                "fin_length_m": (0.025, 0.05),
+                "fin_thickness_m": (0.002, 0.005),
+                "fin_height_m": (0.02, 0.045),
+                "fin_count": (3.0, 5.0),
+                "fin_tilt_deg": (0.0, 30.0),
+            },
+            _DENSITY_KG_M3,
+            build_thin_fin,
+            frozenset({"fin_count"}),
+        ),
+        Family(
+            "twisted",
+            "adversarial",
+            {
+                "height_m": (0.06, 0.14),
+                "radius_m": (0.015, 0.03),
+                "sides_count": (3.0, 5.0),
+                "lobe_frac": (0.08, 0.25),
+                "twist_deg": (30.0, 180.0),
+                "taper_frac": (0.0, 0.5),
+            },
+            _DENSITY_KG_M3,
+            build_twisted,
+            frozenset({"sides_count"}),
+        ),
+        Family(
+            "star",
+            "adversarial",
+            {
+                "outer_radius_m": (0.03, 0.065),
+                "inner_frac": (0.3, 0.55),
+                "points_count": (4.0, 7.0),
+                "thickness_m": (0.015, 0.05),
+            },
+            _DENSITY_KG_M3,
+            build_star,
+            frozenset({"points_count"}),
+        ),
+        Family(
+            "hook",
+            "adversarial",
+            {
+                "shank_length_m": (0.04, 0.09),
+                "bend_radius_m": (0.015, 0.03),
+                "bend_deg": (150.0, 240.0),
+                "rod_radius_m": (0.004, 0.008),
+            },
+            _DENSITY_KG_M3,
+            build_hook,
+        ),
+        Family(
+            "knobby",
+            "adversarial",
+            {
+                **_SHAPE_BOX,
+                **seed,
+                "knob_count": (4.0, 8.0),
+                "knob_radius_frac": (0.35, 0.6),
+                "knob_lift_frac": (0.4, 0.8),
+            },
+            _DENSITY_KG_M3,
+            build_knobby,
+            frozenset({"noise_seed", "knob_count"}),
+        ),
     )

@@ -1,8 +1,9 @@
 """Household (YCB-like) families: boxes, cans, bottles, turned ware, mugs, bowls, bananas, balls, tools.
 
-Sizes follow the YCB objects they imitate (largest extent 3 to 25 cm). Objects that are hollow in
-reality but modelled solid (boxes, cans, bottles, jars, plastic fruit) get low effective
-densities; objects modelled with their real walls (mugs, bowls) get the material's density.
+Sizes follow the YCB objects they imitate (largest extent 3 to 25 cm). Densities are effective
+(mass / enclosed volume): objects hollow in reality but modelled solid span empty to full (YCB
+cracker box ~200, sugar box ~870, soup can ~1000 kg/m^3); objects modelled with their real walls
+(mugs, bowls) get the material's density (plastic ~900 to ceramic ~2300 kg/m^3).
 """
 
 from __future__ import annotations
@@ -153,9 +154,9 @@ def build_sphere(p: Mapping[str, float]) -> trimesh.Trimesh:
 def build_tool(p: Mapping[str, float]) -> trimesh.Trimesh:
     """Hand tool: a turned grip along +z plus a head chosen by `style_code`.
 
-    style_code in [0, 1/3): hammer (block across the handle end); [1/3, 2/3): spatula (flat blade
-    in line); [2/3, 1]: screwdriver (thin shaft in line). The head always overlaps the grip so the
-    union is one body.
+    style_code in [0, 1/3): hammer (a square-section block across the grip end); [1/3, 2/3):
+    spatula (a flat blade in line); [2/3, 1]: screwdriver (a thin shaft in line). The head always
+    overlaps the grip so the union is one body.
     """
     length, rh = p["handle_length_m"], p["handle_radius_m"]
     hl, hw, ht = p["head_length_m"], p["head_width_m"], p["head_thickness_m"]
@@ -165,8 +166,9 @@ def build_tool(p: Mapping[str, float]) -> trimesh.Trimesh:
     handle = revolve(grip, 0.0, length, sections=32)
     style = min(int(p["style_code"] * 3), 2)
     if style == 0:
-        head = trimesh.creation.box(extents=(hl, hw, hw))
-        head.apply_translation((0.0, 0.0, length - hw / 2))
+        side = max(0.5 * hw + 0.012, 2.0 * rh + 0.004)  # square section, wider than the grip
+        head = trimesh.creation.box(extents=(hl + 0.03, side, side))
+        head.apply_translation((0.0, 0.0, length - side / 2))
     elif style == 1:
         head = trimesh.creation.box(extents=(hw, ht, hl + 0.01))
         head.apply_translation((0.0, 0.0, length + hl / 2 - 0.005))
@@ -179,40 +181,104 @@ def build_tool(p: Mapping[str, float]) -> trimesh.Trimesh:
 def household_families() -> tuple[Family, ...]:
     """The household families, in a fixed order."""
     return (
-        Family("box", "household",
-               {"length_m": (0.08, 0.22), "width_m": (0.05, 0.16), "depth_m": (0.03, 0.08),
-                "edge_radius_m": (0.001, 0.006)},
-               (150.0, 800.0), build_box),
-        Family("can", "household",
-               {"radius_m": (0.025, 0.055), "height_m": (0.04, 0.18), "rim_m": (0.0, 0.004)},
-               (200.0, 1000.0), build_can),
-        Family("bottle", "household",
-               {"body_radius_m": (0.025, 0.045), "body_height_m": (0.07, 0.14),
-                "shoulder_height_m": (0.015, 0.04), "neck_radius_m": (0.009, 0.016),
-                "neck_height_m": (0.01, 0.035), "cap_height_m": (0.008, 0.02)},
-               (150.0, 900.0), build_bottle),
-        Family("lathe", "household",
-               {"height_m": (0.06, 0.22), "base_radius_m": (0.02, 0.05), "mid_radius_m": (0.02, 0.06),
-                "top_radius_m": (0.015, 0.05), "mid_height_frac": (0.3, 0.7)},
-               (200.0, 800.0), build_lathe),
-        Family("mug", "household",
-               {"radius_m": (0.035, 0.05), "height_m": (0.07, 0.11), "wall_m": (0.003, 0.006),
-                "floor_m": (0.005, 0.01), "handle_span_frac": (0.55, 0.9),
-                "handle_thickness_m": (0.004, 0.007)},
-               (900.0, 2300.0), build_mug),
-        Family("bowl", "household",
-               {"radius_m": (0.06, 0.11), "depth_m": (0.04, 0.08), "wall_m": (0.003, 0.008),
-                "foot_frac": (0.3, 0.6)},
-               (900.0, 2300.0), build_bowl),
-        Family("banana", "household",
-               {"length_m": (0.14, 0.22), "radius_m": (0.013, 0.02), "bend_deg": (40.0, 100.0)},
-               (400.0, 1000.0), build_banana),
-        Family("sphere", "household",
-               {"radius_m": (0.02, 0.06), "aspect_y_ratio": (0.9, 1.0), "aspect_z_ratio": (0.8, 1.15)},
-               (150.0, 1150.0), build_sphere),
-        Family("tool", "household",
-               {"handle_length_m": (0.08, 0.15), "handle_radius_m": (0.008, 0.016),
-                "head_length_m": (0.04, 0.09), "head_width_m": (0.02, 0.05),
-                "head_thickness_m": (0.004, 0.012), "style_code": (0.0, 1.0)},
-               (500.0, 1500.0), build_tool),
+        Family(
+            "box",
+            "household",
+            {
+                "length_m": (0.08, 0.22),
+                "width_m": (0.05, 0.16),
+                "depth_m": (0.03, 0.08),
+                "edge_radius_m": (0.001, 0.006),
+            },
+            (150.0, 800.0),  # cracker (~200) to sugar (~870) boxes
+            build_box,
+        ),
+        Family(
+            "can",
+            "household",
+            {"radius_m": (0.025, 0.055), "height_m": (0.04, 0.18), "rim_m": (0.0, 0.004)},
+            (200.0, 1000.0),  # empty to full food cans
+            build_can,
+        ),
+        Family(
+            "bottle",
+            "household",
+            {
+                "body_radius_m": (0.025, 0.045),
+                "body_height_m": (0.07, 0.14),
+                "shoulder_height_m": (0.015, 0.04),
+                "neck_radius_m": (0.009, 0.016),
+                "neck_height_m": (0.01, 0.035),
+                "cap_height_m": (0.008, 0.02),
+            },
+            (150.0, 900.0),  # empty plastic to full bottles
+            build_bottle,
+        ),
+        Family(
+            "lathe",
+            "household",
+            {
+                "height_m": (0.06, 0.22),
+                "base_radius_m": (0.02, 0.05),
+                "mid_radius_m": (0.02, 0.06),
+                "top_radius_m": (0.015, 0.05),
+                "mid_height_frac": (0.3, 0.7),
+            },
+            (200.0, 800.0),  # hollow vases and jars modelled solid
+            build_lathe,
+        ),
+        Family(
+            "mug",
+            "household",
+            {
+                "radius_m": (0.035, 0.05),
+                "height_m": (0.07, 0.11),
+                "wall_m": (0.003, 0.006),
+                "floor_m": (0.005, 0.01),
+                "handle_span_frac": (0.55, 0.9),
+                "handle_thickness_m": (0.004, 0.007),
+            },
+            (900.0, 2300.0),  # walls modelled: plastic to ceramic
+            build_mug,
+        ),
+        Family(
+            "bowl",
+            "household",
+            {
+                "radius_m": (0.06, 0.11),
+                "depth_m": (0.04, 0.08),
+                "wall_m": (0.003, 0.008),
+                "foot_frac": (0.3, 0.6),
+            },
+            (900.0, 2300.0),  # walls modelled: plastic to ceramic
+            build_bowl,
+        ),
+        Family(
+            "banana",
+            "household",
+            {"length_m": (0.14, 0.22), "radius_m": (0.013, 0.02), "bend_deg": (40.0, 100.0)},
+            (400.0, 1000.0),  # hollow plastic (YCB) to real fruit
+            build_banana,
+        ),
+        Family(
+            "sphere",
+            "household",
+            {"radius_m": (0.02, 0.06), "aspect_y_ratio": (0.9, 1.0), "aspect_z_ratio": (0.8, 1.15)},
+            (150.0, 1150.0),  # tennis ball (~360), fruit (~850), golf ball (~1150)
+            build_sphere,
+        ),
+        Family(
+            "tool",
+            "household",
+            {
+                "handle_length_m": (0.08, 0.15),
+                "handle_radius_m": (0.008, 0.016),
+                "head_length_m": (0.04, 0.09),
+                "head_width_m": (0.02, 0.05),
+                "head_thickness_m": (0.004, 0.012),
+                "style_code": (0.0, 1.0),
+            },
+            (500.0, 1500.0),  # wood/plastic, up to a light metal head
+            build_tool,
+        ),
     )

@@ -24,7 +24,9 @@ REVOLVE_SECTIONS = 48
 TUBE_SECTIONS = 16
 
 
-def tube(rings: ArrayLike, start_apex: ArrayLike | None = None, end_apex: ArrayLike | None = None) -> trimesh.Trimesh:
+def tube(
+    rings: ArrayLike, start_apex: ArrayLike | None = None, end_apex: ArrayLike | None = None
+) -> trimesh.Trimesh:
     """Join rings into a closed surface: consecutive rings form bands, each end is a fan to an apex.
 
     `rings` is (n, m, 3): n >= 2 rings of m >= 3 points each, point j of every ring belonging to
@@ -65,7 +67,9 @@ def circle(radius: float, sections: int) -> FloatArray:
     return radius * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
 
 
-def revolve(profile: ArrayLike, z_start: float, z_end: float, sections: int = REVOLVE_SECTIONS) -> trimesh.Trimesh:
+def revolve(
+    profile: ArrayLike, z_start: float, z_end: float, sections: int = REVOLVE_SECTIONS
+) -> trimesh.Trimesh:
     """Solid of revolution about +z of a (k, 2) (radius, z) profile whose ends close on the axis.
 
     The profile lists only the off-axis points (radius > 0) in order; the surface closes at
@@ -141,7 +145,9 @@ def finish(mesh: trimesh.Trimesh, source: str) -> trimesh.Trimesh:
     if mesh.body_count != 1:
         problems.append(f"{mesh.body_count} separate bodies")
     if problems:
-        raise AssetError(source, "mesh is " + ", ".join(problems), "keep the parameters inside the family's ranges")
+        raise AssetError(
+            source, "mesh is " + ", ".join(problems), "keep the parameters inside the family's ranges"
+        )
     return mesh
 
 

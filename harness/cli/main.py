@@ -1,0 +1,56 @@
+"""Entry point of `graspbench`: parse the subcommand, run it, turn project errors into one line."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Annotated
+
+import tyro
+
+from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsShow
+from harness.cli.run_cmd import Run
+from harness.errors import GraspbenchError
+
+AssetsCommand = (
+    Annotated[AssetsImport, tyro.conf.subcommand("import")]
+    | Annotated[AssetsList, tyro.conf.subcommand("list")]
+    | Annotated[AssetsShow, tyro.conf.subcommand("show")]
+)
+
+
+@dataclass(frozen=True)
+class Assets:
+    """Object sets: import meshes, build and list sets, show one object."""
+
+    command: AssetsCommand
+
+    def run(self) -> int:
+        return self.command.run()
+
+
+Command = Annotated[Assets, tyro.conf.subcommand("assets")] | Annotated[Run, tyro.conf.subcommand("run")]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run `graspbench`; project errors print as one line and exit with code 2."""
+    command = tyro.cli(
+        Command,  # type: ignore[arg-type]
+        args=list(argv) if argv is not None else None,
+        prog="graspbench",
+        description="graspbench: a MuJoCo grasp benchmark (UR10e + Robotiq 2F-85, CoACD object sets).",
+        config=(tyro.conf.OmitSubcommandPrefixes,),
+    )
+    try:
+        return command.run()
+    except GraspbenchError as exc:
+        print(f"graspbench: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("graspbench: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

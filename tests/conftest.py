@@ -1,0 +1,31 @@
+"""Shared test fixtures: an asset cache that persists between runs, and small meshes."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+import trimesh
+
+SHARED_OBJECTS = Path(__file__).resolve().parents[1].parent / "shared" / "objects"
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # Tests build real assets; reuse them across runs unless the caller chose a cache.
+    if "GRASPBENCH_CACHE" not in os.environ and config.cache is not None:
+        os.environ["GRASPBENCH_CACHE"] = str(config.cache.mkdir("graspbench-assets"))
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+@pytest.fixture
+def box_mesh() -> trimesh.Trimesh:
+    """A 4 x 6 x 10 cm box."""
+    return trimesh.creation.box((0.04, 0.06, 0.10))
+
+
+@pytest.fixture
+def shared_objects() -> Path:
+    if not SHARED_OBJECTS.is_dir():
+        pytest.skip(f"real meshes not available: {SHARED_OBJECTS} is absent")
+    return SHARED_OBJECTS
