@@ -22,6 +22,8 @@ MIN_EXTENT_M = 0.005
 MAX_EXTENT_M = 1.0
 # auto-scale picks the unit that brings the object closest (log scale) to this typical size.
 TYPICAL_EXTENT_M = 0.1
+# A mesh thinner than this fraction of its size in every direction is a plane, not a solid.
+FLAT_RATIO = 1e-6
 _UNIT_SCALES = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
@@ -61,9 +63,11 @@ def check_geometry(mesh: trimesh.Trimesh, source: str) -> None:
         raise AssetError(source, f"{bad} vertices have NaN or infinite coordinates", "repair or re-export the mesh")
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise AssetError(source, "faces index vertices that do not exist", "re-export the mesh")
-    extents = vertices.max(axis=0) - vertices.min(axis=0)
-    if np.sort(extents)[1] <= 0 or not np.any(mesh.area_faces > 0):
+    extents = np.sort(vertices.max(axis=0) - vertices.min(axis=0))
+    if extents[1] <= 0 or not np.any(mesh.area_faces > 0):
         raise AssetError(source, "mesh is degenerate (all points on a line or a point)", "export a 3-D solid")
+    if extents[0] <= FLAT_RATIO * extents[2]:
+        raise AssetError(source, "mesh is flat (all points on a plane), so it has no volume", "export a 3-D solid")
 
 
 def resolve_scale(extent_largest: float, scale: ScaleMode, source: str) -> float:

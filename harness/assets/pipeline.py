@@ -143,7 +143,7 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
             ("removed_slivers", repair.removed_pieces > 0),
             ("fixed_winding", repair.flipped_winding),
             ("filled_holes", repair.filled_holes),
-            ("voxel_remeshed", repair.voxel_remeshed),
+            ("remeshed", repair.remeshed),
             ("simplified", simplify.simplified),
         )
         if done

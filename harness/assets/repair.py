@@ -1,15 +1,18 @@
 """Clean a mesh into a closed, outward-facing solid that volumes, inertia and SDFs can trust.
 
 Steps: merge duplicate vertices, drop degenerate and duplicate faces, drop tiny disconnected
-slivers, fix winding and normals, fill holes. If the mesh is still open after that, it is
-rebuilt by voxel remeshing at a pitch of 1/200 of its largest extent (the stated fallback:
-surface error about half a voxel, well under a millimetre for graspable sizes).
+slivers, fix winding and normals, fill holes. If the mesh is still open after that (missing
+patches, not just small holes), it is rebuilt as the 0.5 level set of its generalised winding
+number on a grid of 1/96 of its largest extent: the winding number tells inside from outside
+even through holes, so the result is the solid the surface meant, not a hollow shell. That is
+the stated fallback; its surface error is about half a grid step (0.5 mm for a 10 cm object).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import igl
 import numpy as np
 import trimesh
 
@@ -20,8 +23,9 @@ SLIVER_MAX_FACES = 10
 SLIVER_MAX_AREA_FRACTION = 0.01
 # Vertices closer than this fraction of the largest extent are merged.
 MERGE_TOLERANCE_FRACTION = 1e-6
-# Voxel remeshing fallback resolution: voxels on the longest axis.
-REMESH_VOXELS_LONGEST_AXIS = 200
+# Winding-number remeshing fallback: grid samples on the longest axis, and margin in samples.
+REMESH_SAMPLES_LONGEST_AXIS = 96
+REMESH_MARGIN_SAMPLES = 2
 
 
 @dataclass(frozen=True)
@@ -35,7 +39,7 @@ class RepairReport:
     removed_pieces: int
     flipped_winding: bool
     filled_holes: bool
-    voxel_remeshed: bool
+    remeshed: bool
     input_watertight: bool
 
 
@@ -73,12 +77,14 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
         filled = bool(trimesh.repair.fill_holes(m))
     remeshed = False
     if not m.is_watertight or not m.is_winding_consistent:
-        m = _voxel_remesh(m, source)
+        m = _winding_remesh(m, source)
         remeshed = True
     # Only the whole mesh is turned outward: an inner shell facing in is a real cavity.
-    if m.volume < 0:
-        m.invert()
-    if not m.is_volume:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if m.volume < 0:
+            m.invert()
+        closed = bool(m.is_volume)
+    if not closed:
         raise AssetError(source, "mesh cannot be made into a closed solid", "close its holes in a mesh editor")
     removed = input_faces - len(m.faces) if not remeshed else 0
     return m, RepairReport(
@@ -89,21 +95,29 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
         removed_pieces=int(removed_pieces),
         flipped_winding=not was_consistent,
         filled_holes=filled,
-        voxel_remeshed=remeshed,
+        remeshed=remeshed,
         input_watertight=input_watertight,
     )
 
 
-def _voxel_remesh(mesh: trimesh.Trimesh, source: str) -> trimesh.Trimesh:
-    """Rebuild an open mesh as the surface of its filled voxelisation."""
-    pitch = float(np.max(mesh.extents)) / REMESH_VOXELS_LONGEST_AXIS
-    try:
-        grid = mesh.voxelized(pitch).fill()
-        rebuilt = grid.marching_cubes
-    except Exception as exc:
-        raise AssetError(source, f"open mesh could not be voxel-remeshed ({exc})", "close its holes") from None
-    # marching_cubes works in voxel indices; map back to metres.
-    rebuilt.apply_transform(grid.transform)
+def _winding_remesh(mesh: trimesh.Trimesh, source: str) -> trimesh.Trimesh:
+    """Rebuild an open mesh as the 0.5 level set of its generalised winding number."""
+    from skimage.measure import marching_cubes
+
+    pitch = float(np.max(mesh.extents)) / REMESH_SAMPLES_LONGEST_AXIS
+    lo = np.asarray(mesh.bounds[0]) - REMESH_MARGIN_SAMPLES * pitch
+    counts = np.ceil((np.asarray(mesh.bounds[1]) + REMESH_MARGIN_SAMPLES * pitch - lo) / pitch).astype(int) + 1
+    axes = [lo[i] + pitch * np.arange(counts[i]) for i in range(3)]
+    points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    winding = igl.fast_winding_number(
+        np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int64), points
+    )
+    field = np.abs(np.asarray(winding)).reshape(tuple(counts))
+    if field.max() <= 0.5:
+        raise AssetError(source, "open mesh encloses no volume", "close its holes in a mesh editor")
+    verts, faces, _, _ = marching_cubes(field, level=0.5, spacing=(pitch, pitch, pitch))
+    rebuilt = trimesh.Trimesh(verts + lo, faces[:, ::-1], process=True)
+    trimesh.repair.fix_normals(rebuilt)
     pieces = rebuilt.split(only_watertight=True)
     if len(pieces) == 0:
         raise AssetError(source, "open mesh encloses no volume", "close its holes in a mesh editor")

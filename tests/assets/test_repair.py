@@ -14,7 +14,7 @@ def test_clean_mesh_unchanged(box_mesh: trimesh.Trimesh) -> None:
     fixed, report = repair_mesh(box_mesh, "box")
     assert fixed.is_volume
     assert fixed.volume == pytest.approx(box_mesh.volume, rel=1e-12)
-    assert report.output_faces == 12 and not report.voxel_remeshed
+    assert report.output_faces == 12 and not report.remeshed
 
 
 def test_unmerged_vertices_are_merged(box_mesh: trimesh.Trimesh) -> None:
@@ -56,15 +56,15 @@ def test_sliver_pieces_removed(box_mesh: trimesh.Trimesh) -> None:
     assert report.removed_pieces == 1 and fixed.volume == pytest.approx(box_mesh.volume)
 
 
-def test_open_cup_falls_back_to_voxel_remesh() -> None:
-    # A box with its whole top missing: fill_holes cannot close a 4-edge loop of two triangles
-    # reliably, so the stated fallback (voxel remesh) must yield a closed solid of similar size.
+def test_open_cup_falls_back_to_winding_remesh() -> None:
+    # A box with its whole top missing: fill_holes may not close it
+    # reliably, so the stated fallback (winding-number remesh) must yield a closed solid of similar size.
     cup = trimesh.creation.box((0.06, 0.06, 0.08))
     top = np.where(cup.face_normals[:, 2] > 0.9)[0]
     opened = trimesh.Trimesh(cup.vertices, np.delete(cup.faces, top, axis=0), process=False)
     fixed, report = repair_mesh(opened, "cup")
     assert fixed.is_volume
-    assert report.filled_holes or report.voxel_remeshed
+    assert report.filled_holes or report.remeshed
     assert np.allclose(fixed.extents, cup.extents, atol=0.003)
 
 

@@ -140,7 +140,7 @@ def _draw(family: Family, rng: np.random.Generator, name: str, set_name: str) ->
 
 
 def _train(seed: int) -> tuple[ObjectSpec, ...]:
-    specs = []
+    specs: list[ObjectSpec] = []
     for fname in family_names("household"):
         rng = _stream(seed, "train", fname)
         specs += [_draw(FAMILIES[fname], rng, f"{fname}_{i:03d}", "train") for i in range(TRAIN_PER_FAMILY)]
@@ -149,7 +149,7 @@ def _train(seed: int) -> tuple[ObjectSpec, ...]:
 
 def _similar(seed: int) -> tuple[ObjectSpec, ...]:
     train = procedural_set("train", seed)
-    specs = []
+    specs: list[ObjectSpec] = []
     for fname in family_names("household"):
         family, rng = FAMILIES[fname], _stream(seed, "similar", fname)
         seen = np.stack([family.normalise(s.params_dict()) for s in train if s.family == fname])
@@ -170,7 +170,7 @@ def _similar(seed: int) -> tuple[ObjectSpec, ...]:
 
 
 def _novel(seed: int) -> tuple[ObjectSpec, ...]:
-    specs = []
+    specs: list[ObjectSpec] = []
     for fname in family_names("adversarial"):
         rng = _stream(seed, "novel", fname)
         specs += [_draw(FAMILIES[fname], rng, f"{fname}_{i:03d}", "novel") for i in range(NOVEL_PER_FAMILY)]
