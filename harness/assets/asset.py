@@ -37,6 +37,7 @@ class BuildReport:
     faces: int
     input_volume_m3: float
     volume_m3: float
+    coacd_threshold: float
     hull_count: int
     dropped_hulls: int
     hull_inflation: float
@@ -109,7 +110,7 @@ class ObjectAsset:
 
 def write_asset(asset: ObjectAsset, folder: Path) -> None:
     """Write an asset's two files into `folder` (which must be private to the writer)."""
-    arrays: dict[str, np.ndarray] = {
+    arrays: dict[str, Any] = {
         "vertices": asset.vertices,
         "faces": asset.faces,
         "sdf": asset.sdf.values,

@@ -25,8 +25,11 @@ class PipelineConfig:
         coacd_seed: CoACD's seed; the same seed gives bit-identical hulls.
         coacd_max_hulls: cap on hull count (-1: none). Capping inflates hull volume.
         coacd_resolution: CoACD's sampling resolution for its concavity metric.
-        coacd_mcts_iterations: CoACD's MCTS iterations; its run time scales with this.
-        coacd_mcts_max_depth: CoACD's MCTS search depth (cuts looked ahead per step).
+        coacd_mcts_iterations, coacd_mcts_max_depth, coacd_mcts_nodes: CoACD's cutting-plane search.
+            CoACD's own defaults (150, 3, 20) took 95 s on the YCB mug scan (55 hulls) on 2 cores;
+            this lighter search took 15 s (112 hulls) at the same threshold with the same hull
+            inflation (1.47 vs 1.44), so it is the default; raise them for fewer hulls.
+        coacd_time_budget_s: wall-clock limit of one CoACD run; past it the run is redone coarser.
         max_faces: meshes with more faces are decimated before decomposition.
         simplify_tolerance_m: largest allowed surface deviation of the decimated mesh (two-sided,
             sampled Hausdorff). 1 mm is below the 2F-85 pad's compliance and the depth camera's noise.
@@ -42,8 +45,10 @@ class PipelineConfig:
     coacd_seed: int = 0
     coacd_max_hulls: int = -1
     coacd_resolution: int = 2000
-    coacd_mcts_iterations: int = 150
-    coacd_mcts_max_depth: int = 3
+    coacd_mcts_iterations: int = 20
+    coacd_mcts_max_depth: int = 1
+    coacd_mcts_nodes: int = 5
+    coacd_time_budget_s: float = 25.0
     max_faces: int = 4000
     simplify_tolerance_m: float = 0.001
     min_hull_volume_m3: float = 1e-9
@@ -61,7 +66,9 @@ class PipelineConfig:
         if self.simplify_tolerance_m <= 0:
             raise ConfigError(f"simplify_tolerance_m must be positive, got {self.simplify_tolerance_m}")
         if self.sdf_samples_longest_axis < 8:
-            raise ConfigError(f"sdf_samples_longest_axis must be at least 8, got {self.sdf_samples_longest_axis}")
+            raise ConfigError(
+                f"sdf_samples_longest_axis must be at least 8, got {self.sdf_samples_longest_axis}"
+            )
 
     def to_json(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -108,7 +115,9 @@ def parse_scale(text: str) -> ScaleMode:
     try:
         value = float(t)
     except ValueError:
-        raise ConfigError(f"--scale {text!r} is not valid; use 'auto', a number or one of {sorted(units)}") from None
+        raise ConfigError(
+            f"--scale {text!r} is not valid; use 'auto', a number or one of {sorted(units)}"
+        ) from None
     if not math.isfinite(value) or value <= 0:
         raise ConfigError(f"--scale must be positive, got {text!r}")
     return value

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
-import coacd
 import numpy as np
 import trimesh
 
+from harness.assets.coacd_worker import run_coacd_bounded
 from harness.assets.config import PipelineConfig
+from harness.errors import AssetError
+
+# Thresholds tried, in order, after a run at the configured one runs out of time.
+RETRY_THRESHOLDS = (0.08, 0.12, 0.2)
 
 Hull = tuple[np.ndarray, np.ndarray]
 """One convex part: vertices (n, 3) float64 in metres, faces (m, 3) int64."""
@@ -17,6 +22,9 @@ Hull = tuple[np.ndarray, np.ndarray]
 
 @dataclass(frozen=True)
 class DecompositionReport:
+    threshold: float
+    """The CoACD threshold whose result was used."""
+    attempts: int
     hull_count: int
     dropped_hulls: int
     hull_volume_m3: float
@@ -26,30 +34,43 @@ class DecompositionReport:
     fallback_convex_hull: bool
 
 
-def decompose(mesh: trimesh.Trimesh, config: PipelineConfig) -> tuple[list[Hull], DecompositionReport]:
+def decompose(
+    mesh: trimesh.Trimesh, config: PipelineConfig, source: str = "mesh"
+) -> tuple[list[Hull], DecompositionReport]:
     """Split a watertight mesh into convex hulls with CoACD (seeded, logs silenced).
 
+    Each CoACD run gets `config.coacd_time_budget_s` in a child process. Bumpy scans (a climbing
+    hold: 570 raw parts at 0.05, then minutes of merging) can exceed it; the run is then redone
+    at the next coarser threshold of RETRY_THRESHOLDS, and the threshold used is reported.
     Parts that are too small or too flat are dropped: MuJoCo fails to compile coplanar hulls and
-    refuses moving bodies with a near-zero inertia. If every part is dropped, the mesh's own
-    convex hull is used (a stated fallback, visible in the report).
+    refuses moving bodies with a near-zero inertia. If every part is dropped, or every attempt
+    ran out of time, the mesh's own convex hull is used (a stated fallback, in the report).
     """
-    coacd.set_log_level("error")
     start = time.perf_counter()
-    parts = coacd.run_coacd(
-        coacd.Mesh(np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int64)),
-        threshold=config.coacd_threshold,
-        max_convex_hull=config.coacd_max_hulls,
-        preprocess_mode="auto",
-        resolution=config.coacd_resolution,
-        mcts_iterations=config.coacd_mcts_iterations,
-        mcts_max_depth=config.coacd_mcts_max_depth,
-        seed=config.coacd_seed,
-    )
+    vertices = np.ascontiguousarray(mesh.vertices, np.float64)
+    faces = np.ascontiguousarray(mesh.faces, np.int32)
+    parts: list[Hull] | None = None
+    threshold = config.coacd_threshold
+    attempts = 0
+    for threshold in _thresholds(config):
+        attempts += 1
+        try:
+            parts = run_coacd_bounded(
+                vertices, faces, _coacd_kwargs(config, threshold), config.coacd_time_budget_s
+            )
+        except RuntimeError as exc:
+            raise AssetError(
+                source, f"CoACD failed ({exc})", "repair the mesh or pass another --coacd-threshold"
+            ) from None
+        if parts is not None:
+            break
     seconds = time.perf_counter() - start
+    if parts is None:
+        parts = []
     hulls: list[Hull] = []
     volume = 0.0
-    for vertices, faces in parts:
-        hull = trimesh.Trimesh(np.asarray(vertices, np.float64), np.asarray(faces, np.int64)).convex_hull
+    for part_vertices, part_faces in parts:
+        hull = trimesh.Trimesh(part_vertices, part_faces).convex_hull
         if not _usable(hull, config):
             continue
         hulls.append((np.asarray(hull.vertices, np.float64), np.asarray(hull.faces, np.int64)))
@@ -61,6 +82,8 @@ def decompose(mesh: trimesh.Trimesh, config: PipelineConfig) -> tuple[list[Hull]
         hulls = [(np.asarray(hull.vertices, np.float64), np.asarray(hull.faces, np.int64))]
         volume = float(hull.volume)
     return hulls, DecompositionReport(
+        threshold=threshold,
+        attempts=attempts,
         hull_count=len(hulls),
         dropped_hulls=dropped,
         hull_volume_m3=volume,
@@ -68,6 +91,24 @@ def decompose(mesh: trimesh.Trimesh, config: PipelineConfig) -> tuple[list[Hull]
         seconds=seconds,
         fallback_convex_hull=fallback,
     )
+
+
+def _thresholds(config: PipelineConfig) -> list[float]:
+    """The configured threshold, then coarser ones to retry with when a run is out of time."""
+    return [config.coacd_threshold, *(t for t in RETRY_THRESHOLDS if t > config.coacd_threshold)]
+
+
+def _coacd_kwargs(config: PipelineConfig, threshold: float) -> dict[str, Any]:
+    return {
+        "threshold": threshold,
+        "max_convex_hull": config.coacd_max_hulls,
+        "preprocess_mode": "auto",
+        "resolution": config.coacd_resolution,
+        "mcts_iterations": config.coacd_mcts_iterations,
+        "mcts_max_depth": config.coacd_mcts_max_depth,
+        "mcts_nodes": config.coacd_mcts_nodes,
+        "seed": config.coacd_seed,
+    }
 
 
 def _usable(hull: trimesh.Trimesh, config: PipelineConfig) -> bool:

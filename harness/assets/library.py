@@ -69,7 +69,9 @@ def set_entries(set_name: str, cache: AssetCache, seed: int = 0) -> list[SetEntr
         )
     manifest = json.loads(path.read_text())
     return [
-        SetEntry(name=e["name"], source=FileSource(Path(e["path"])), options=ObjectOptions.from_json(e["options"]))
+        SetEntry(
+            name=e["name"], source=FileSource(Path(e["path"])), options=ObjectOptions.from_json(e["options"])
+        )
         for e in manifest["objects"]
     ]
 
@@ -81,16 +83,16 @@ def mesh_files(paths: Sequence[Path]) -> list[Path]:
         if path.is_dir():
             found = sorted(p for p in path.rglob("*") if p.suffix.lower() in MESH_SUFFIXES and p.is_file())
             if not found:
-                raise AssetError(str(path), "folder holds no mesh files", f"use files ending in {MESH_SUFFIXES}")
+                raise AssetError(
+                    str(path), "folder holds no mesh files", f"use files ending in {MESH_SUFFIXES}"
+                )
             out.extend(found)
         else:
             out.append(path)
     return out
 
 
-def record_import(
-    set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]], cache: AssetCache
-) -> Path:
+def record_import(set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]], cache: AssetCache) -> Path:
     """Add (or replace, by name) objects in an imported set's manifest, atomically."""
     if set_name in SET_NAMES:
         raise ConfigError(f"set {set_name!r} is a shipped procedural set; import into another name")
@@ -108,7 +110,11 @@ def record_import(
             "options": entry.options.to_json(),
             "key": asset.key,
         }
-    manifest = {"version": MANIFEST_VERSION, "set": set_name, "objects": sorted(objects.values(), key=_by_name)}
+    manifest = {
+        "version": MANIFEST_VERSION,
+        "set": set_name,
+        "objects": sorted(objects.values(), key=_by_name),
+    }
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{set_name}-", suffix=".json")
     with os.fdopen(fd, "w") as fh:
         json.dump(manifest, fh, indent=1)

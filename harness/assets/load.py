@@ -33,7 +33,9 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
     if not path.exists():
         raise AssetError(source, "file does not exist", "check the path")
     if path.is_dir():
-        raise AssetError(source, "is a folder, not a mesh file", "pass the files or use assets import on the folder")
+        raise AssetError(
+            source, "is a folder, not a mesh file", "pass the files or use assets import on the folder"
+        )
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise AssetError(
             source, f"'{path.suffix}' is not a mesh format", f"use one of {', '.join(MESH_SUFFIXES)}"
@@ -44,9 +46,13 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
     try:
         loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises anything from ValueError to IndexError on junk
-        raise AssetError(source, f"cannot be parsed as a mesh ({type(exc).__name__}: {exc})", "re-export it") from None
+        raise AssetError(
+            source, f"cannot be parsed as a mesh ({type(exc).__name__}: {exc})", "re-export it"
+        ) from None
     if not isinstance(loaded, trimesh.Trimesh):
-        raise AssetError(source, "contains no triangle mesh (point cloud or empty scene?)", "export a surface mesh")
+        raise AssetError(
+            source, "contains no triangle mesh (point cloud or empty scene?)", "export a surface mesh"
+        )
     return loaded
 
 
@@ -60,14 +66,18 @@ def check_geometry(mesh: trimesh.Trimesh, source: str) -> None:
         raise AssetError(source, "faces are not triangles", "triangulate the mesh on export")
     if not np.isfinite(vertices).all():
         bad = int((~np.isfinite(vertices)).any(axis=1).sum())
-        raise AssetError(source, f"{bad} vertices have NaN or infinite coordinates", "repair or re-export the mesh")
+        raise AssetError(
+            source, f"{bad} vertices have NaN or infinite coordinates", "repair or re-export the mesh"
+        )
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise AssetError(source, "faces index vertices that do not exist", "re-export the mesh")
     extents = np.sort(vertices.max(axis=0) - vertices.min(axis=0))
     if extents[1] <= 0 or not np.any(mesh.area_faces > 0):
         raise AssetError(source, "mesh is degenerate (all points on a line or a point)", "export a 3-D solid")
     if extents[0] <= FLAT_RATIO * extents[2]:
-        raise AssetError(source, "mesh is flat (all points on a plane), so it has no volume", "export a 3-D solid")
+        raise AssetError(
+            source, "mesh is flat (all points on a plane), so it has no volume", "export a 3-D solid"
+        )
 
 
 def resolve_scale(extent_largest: float, scale: ScaleMode, source: str) -> float:
@@ -98,7 +108,9 @@ def _check_extent(extent_m: float, source: str, *, explicit: bool) -> None:
         for unit, factor in _UNIT_SCALES.items()
         if MIN_EXTENT_M <= extent_m * factor <= MAX_EXTENT_M and factor != 1.0
     ]
-    hint = f"it looks like {' or '.join(guesses)}; or pass --scale auto" if guesses else "pass the right --scale"
+    hint = (
+        f"it looks like {' or '.join(guesses)}; or pass --scale auto" if guesses else "pass the right --scale"
+    )
     if explicit:
         hint = "check --scale"
     raise AssetError(

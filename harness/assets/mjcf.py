@@ -138,15 +138,15 @@ def add_object_body(
         body.add_freejoint(name=f"{name}/free")
     body.explicitinertial = True
     body.mass = physics.mass_kg
-    body.ipos = list(physics.com_m)
-    body.fullinertia = physics.fullinertia()
+    body.ipos = np.asarray(physics.com_m, dtype=np.float64)
+    body.fullinertia = np.asarray(physics.fullinertia(), dtype=np.float64)
 
     group = COLLISION_GROUP if visual is None else COLLISION_GROUP_WITH_VISUAL
     for index, vertices in enumerate(kept):
         geom = _add_mesh_geom(spec, body, f"{name}/hull{index}", vertices, None)
         geom.condim = physics.condim
-        geom.friction = list(physics.friction)
-        geom.rgba = list(rgba)
+        geom.friction = np.asarray(physics.friction, dtype=np.float64)
+        geom.rgba = np.asarray(rgba, dtype=np.float32)
         geom.group = group
     if visual is not None:
         v_vis = np.asarray(visual[0], dtype=np.float64)
@@ -157,7 +157,7 @@ def add_object_body(
         geom.contype = 0
         geom.conaffinity = 0
         geom.group = VISUAL_GROUP
-        geom.rgba = list(rgba)
+        geom.rgba = np.asarray(rgba, dtype=np.float32)
     return body
 
 

@@ -46,7 +46,7 @@ class PhysicalProperties:
 
     mass_kg: float
     com_m: tuple[float, float, float]
-    inertia_kg_m2: tuple[tuple[float, float, float], ...]
+    inertia_kg_m2: tuple[tuple[float, ...], ...]
     friction: tuple[float, float, float]
     condim: int
     density_kg_m3: float
@@ -59,13 +59,22 @@ class PhysicalProperties:
     def fullinertia(self) -> list[float]:
         """MuJoCo `fullinertia` order: ixx, iyy, izz, ixy, ixz, iyz."""
         i = self.inertia_matrix
-        return [float(i[0, 0]), float(i[1, 1]), float(i[2, 2]), float(i[0, 1]), float(i[0, 2]), float(i[1, 2])]
+        return [
+            float(i[0, 0]),
+            float(i[1, 1]),
+            float(i[2, 2]),
+            float(i[0, 1]),
+            float(i[0, 2]),
+            float(i[1, 2]),
+        ]
 
 
 def check_density(density_kg_m3: float, source: str) -> None:
     """Refuse densities that are not physical, with a unit hint (g/cm^3 is the usual slip)."""
     if not np.isfinite(density_kg_m3) or density_kg_m3 <= 0:
-        raise AssetError(source, f"density {density_kg_m3} is not a positive number", "pass --density in kg/m^3")
+        raise AssetError(
+            source, f"density {density_kg_m3} is not a positive number", "pass --density in kg/m^3"
+        )
     if density_kg_m3 < MIN_DENSITY_KG_M3:
         raise AssetError(
             source,
@@ -117,7 +126,9 @@ def mass_properties(
         raise AssetError(source, "neither a density nor a mass was given", "pass --density or --mass")
     volume = float(mesh.volume)
     if not np.isfinite(volume) or volume <= 0:
-        raise AssetError(source, f"mesh volume {volume} is not positive", "give a closed, outward-facing mesh")
+        raise AssetError(
+            source, f"mesh volume {volume} is not positive", "give a closed, outward-facing mesh"
+        )
     if mass_kg is not None:
         check_mass(mass_kg, source)
         density = mass_kg / volume

@@ -59,7 +59,8 @@ class FileSource:
 
 
 class _Spec(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def build(self) -> trimesh.Trimesh: ...
 
@@ -122,14 +123,18 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
     scaled.apply_scale(factor)
     repaired, repair = repair_mesh(scaled, label)
     lap("load_repair")
-    mesh, simplify = simplify_mesh(repaired, max_faces=config.max_faces, tolerance_m=config.simplify_tolerance_m)
+    mesh, simplify = simplify_mesh(
+        repaired, max_faces=config.max_faces, tolerance_m=config.simplify_tolerance_m
+    )
     lap("simplify")
     physics = mass_properties(
         mesh, label, density_kg_m3=options.density_kg_m3, mass_kg=options.mass_kg, friction=options.friction
     )
-    hulls, decomposition = decompose(mesh, config)
+    hulls, decomposition = decompose(mesh, config, label)
     lap("coacd")
-    sdf = compute_sdf_grid(mesh, samples_longest_axis=config.sdf_samples_longest_axis, padding_m=config.sdf_padding_m)
+    sdf = compute_sdf_grid(
+        mesh, samples_longest_axis=config.sdf_samples_longest_axis, padding_m=config.sdf_padding_m
+    )
     points, normals = sample_surface(mesh, config.surface_samples, seed=0)
     lap("sdf_samples")
     poses = find_stable_poses(mesh, hulls, physics, source=label, max_poses=config.max_stable_poses)
@@ -145,6 +150,8 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
             ("filled_holes", repair.filled_holes),
             ("remeshed", repair.remeshed),
             ("simplified", simplify.simplified),
+            ("coarser_coacd_threshold", decomposition.threshold != config.coacd_threshold),
+            ("convex_hull_fallback", decomposition.fallback_convex_hull),
         )
         if done
     )
@@ -155,6 +162,7 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
         faces=len(mesh.faces),
         input_volume_m3=float(repaired.volume),
         volume_m3=float(mesh.volume),
+        coacd_threshold=decomposition.threshold,
         hull_count=decomposition.hull_count,
         dropped_hulls=decomposition.dropped_hulls,
         hull_inflation=decomposition.inflation,

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import igl
 import numpy as np
 import trimesh
+from skimage.measure import marching_cubes
 
 from harness.errors import AssetError
 
@@ -47,8 +48,9 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
     """Return a watertight, winding-consistent, outward-facing copy of `mesh`, or raise AssetError."""
     input_faces = len(mesh.faces)
     input_watertight = bool(mesh.is_watertight)
-    m = trimesh.Trimesh(vertices=np.asarray(mesh.vertices, dtype=np.float64), faces=np.asarray(mesh.faces),
-                        process=False)
+    m = trimesh.Trimesh(
+        vertices=np.asarray(mesh.vertices, dtype=np.float64), faces=np.asarray(mesh.faces), process=False
+    )
     n_vertices = len(m.vertices)
     extent = float(np.max(m.extents))
     m.merge_vertices(digits_vertex=max(0, int(-np.floor(np.log10(extent * MERGE_TOLERANCE_FRACTION)))))
@@ -61,15 +63,18 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
     if len(pieces) > 1:
         total_area = float(m.area)
         keep = [
-            p for p in pieces
+            p
+            for p in pieces
             if len(p.faces) >= SLIVER_MAX_FACES and p.area >= SLIVER_MAX_AREA_FRACTION * total_area
         ]
         removed_pieces = len(pieces) - len(keep)
         if not keep:
             raise AssetError(source, "mesh is only slivers after cleaning", "export the solid object")
-        m = trimesh.util.concatenate(keep) if len(keep) > 1 else keep[0]
+        m = _concatenate(keep)
     if len(m.faces) < 4:
-        raise AssetError(source, "fewer than 4 valid triangles after removing degenerate faces", "re-export it")
+        raise AssetError(
+            source, "fewer than 4 valid triangles after removing degenerate faces", "re-export it"
+        )
     was_consistent = bool(m.is_winding_consistent)
     trimesh.repair.fix_winding(m)
     filled = False
@@ -85,7 +90,9 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
             m.invert()
         closed = bool(m.is_volume)
     if not closed:
-        raise AssetError(source, "mesh cannot be made into a closed solid", "close its holes in a mesh editor")
+        raise AssetError(
+            source, "mesh cannot be made into a closed solid", "close its holes in a mesh editor"
+        )
     removed = input_faces - len(m.faces) if not remeshed else 0
     return m, RepairReport(
         input_faces=input_faces,
@@ -102,11 +109,11 @@ def repair_mesh(mesh: trimesh.Trimesh, source: str) -> tuple[trimesh.Trimesh, Re
 
 def _winding_remesh(mesh: trimesh.Trimesh, source: str) -> trimesh.Trimesh:
     """Rebuild an open mesh as the 0.5 level set of its generalised winding number."""
-    from skimage.measure import marching_cubes
-
     pitch = float(np.max(mesh.extents)) / REMESH_SAMPLES_LONGEST_AXIS
     lo = np.asarray(mesh.bounds[0]) - REMESH_MARGIN_SAMPLES * pitch
-    counts = np.ceil((np.asarray(mesh.bounds[1]) + REMESH_MARGIN_SAMPLES * pitch - lo) / pitch).astype(int) + 1
+    counts = (
+        np.ceil((np.asarray(mesh.bounds[1]) + REMESH_MARGIN_SAMPLES * pitch - lo) / pitch).astype(int) + 1
+    )
     axes = [lo[i] + pitch * np.arange(counts[i]) for i in range(3)]
     points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     winding = igl.fast_winding_number(
@@ -122,3 +129,11 @@ def _winding_remesh(mesh: trimesh.Trimesh, source: str) -> trimesh.Trimesh:
     if len(pieces) == 0:
         raise AssetError(source, "open mesh encloses no volume", "close its holes in a mesh editor")
     return max(pieces, key=lambda p: p.volume)
+
+
+def _concatenate(pieces: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    if len(pieces) == 1:
+        return pieces[0]
+    joined = trimesh.util.concatenate(pieces)
+    assert isinstance(joined, trimesh.Trimesh)
+    return joined

@@ -79,6 +79,7 @@ def compute_sdf_grid(mesh: trimesh.Trimesh, *, samples_longest_axis: int, paddin
 
 def sample_surface(mesh: trimesh.Trimesh, count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Area-uniform surface points (count, 3) with outward unit normals (count, 3), seeded."""
-    points, face_index = trimesh.sample.sample_surface(mesh, count, seed=seed)
+    sampled = trimesh.sample.sample_surface(mesh, count, seed=seed)
+    points, face_index = sampled[0], sampled[1]
     normals = np.asarray(mesh.face_normals)[np.asarray(face_index)]
     return np.asarray(points, np.float64), np.asarray(normals, np.float64)

@@ -35,14 +35,24 @@ class SimplifyReport:
 
 def hausdorff_distance(a: trimesh.Trimesh, b: trimesh.Trimesh, samples: int = HAUSDORFF_SAMPLES) -> float:
     """Two-sided Hausdorff distance estimated from seeded surface samples (metres)."""
-    pa, _ = trimesh.sample.sample_surface(a, samples, seed=0)
-    pb, _ = trimesh.sample.sample_surface(b, samples, seed=1)
-    d_ab = igl.point_mesh_squared_distance(np.asarray(pa), np.asarray(b.vertices), np.asarray(b.faces, np.int64))[0]
-    d_ba = igl.point_mesh_squared_distance(np.asarray(pb), np.asarray(a.vertices), np.asarray(a.faces, np.int64))[0]
+    pa = trimesh.sample.sample_surface(a, samples, seed=0)[0]
+    pb = trimesh.sample.sample_surface(b, samples, seed=1)[0]
+    d_ab = np.asarray(
+        igl.point_mesh_squared_distance(
+            np.asarray(pa), np.asarray(b.vertices), np.asarray(b.faces, np.int64)
+        )[0]
+    )
+    d_ba = np.asarray(
+        igl.point_mesh_squared_distance(
+            np.asarray(pb), np.asarray(a.vertices), np.asarray(a.faces, np.int64)
+        )[0]
+    )
     return float(np.sqrt(max(d_ab.max(), d_ba.max())))
 
 
-def simplify_mesh(mesh: trimesh.Trimesh, *, max_faces: int, tolerance_m: float) -> tuple[trimesh.Trimesh, SimplifyReport]:
+def simplify_mesh(
+    mesh: trimesh.Trimesh, *, max_faces: int, tolerance_m: float
+) -> tuple[trimesh.Trimesh, SimplifyReport]:
     """Return `mesh` simplified within `tolerance_m` if it has more than `max_faces` faces."""
     n = len(mesh.faces)
     unchanged = (mesh, SimplifyReport(n, n, 0.0, tolerance_m, simplified=False))

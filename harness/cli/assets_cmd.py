@@ -73,8 +73,9 @@ class AssetsImport:
         files = mesh_files(self.paths)
         names = _unique_stems(files)
         entries = [SetEntry(n, FileSource(f), options) for n, f in zip(names, files, strict=True)]
-        results = _build_with_progress(entries, PipelineConfig(coacd_threshold=self.coacd_threshold), cache,
-                                       self.workers)
+        results = _build_with_progress(
+            entries, PipelineConfig(coacd_threshold=self.coacd_threshold), cache, self.workers
+        )
         good = [(r.entry, r.asset) for r in results if r.asset is not None]
         if good:
             path = record_import(self.set_name, good, cache)
@@ -134,7 +135,9 @@ class AssetsShow:
         sets = [self.set_name] if self.set_name else available_sets(cache)
         matches = [(s, e) for s in sets for e in set_entries(s, cache, self.seed) if e.name == self.name]
         if not matches:
-            raise ConfigError(f"no object named {self.name!r} in {', '.join(sets)}; see `graspbench assets list`")
+            raise ConfigError(
+                f"no object named {self.name!r} in {', '.join(sets)}; see `graspbench assets list`"
+            )
         set_name, entry = matches[0]
         [result] = build_entries([entry], PipelineConfig(), cache)
         if result.asset is None:
@@ -176,8 +179,14 @@ def _build_with_progress(
 ) -> list[BuildResult]:
     console = Console(stderr=True)
     with Progress(
-        TextColumn("building"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("{task.description}"),
-        console=console, transient=True, disable=not console.is_terminal,
+        TextColumn("building"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("{task.description}"),
+        console=console,
+        transient=True,
+        disable=not console.is_terminal,
     ) as progress:
         task = progress.add_task("", total=len(entries))
 
@@ -188,12 +197,20 @@ def _build_with_progress(
 
 
 def _print_table(assets: Sequence[ObjectAsset], title: str | None = None) -> None:
-    table = Table("name", "faces", "hulls", "inflation", "mass kg", "extents cm", "poses", "vol err", title=title)
+    table = Table(
+        "name", "faces", "hulls", "inflation", "mass kg", "extents cm", "poses", "vol err", title=title
+    )
     for a in assets:
         s = a.summary()
         table.add_row(
-            s["name"], str(s["faces"]), str(s["hulls"]), f"{s['inflation']:.2f}", f"{s['mass_kg']:.3f}",
-            " x ".join(f"{e * 100:.1f}" for e in s["extents_m"]), str(s["stable_poses"]), f"{s['volume_error']:+.1%}",
+            s["name"],
+            str(s["faces"]),
+            str(s["hulls"]),
+            f"{s['inflation']:.2f}",
+            f"{s['mass_kg']:.3f}",
+            " x ".join(f"{e * 100:.1f}" for e in s["extents_m"]),
+            str(s["stable_poses"]),
+            f"{s['volume_error']:+.1%}",
         )
     Console(width=max(120, Console().width)).print(table)
 

@@ -43,22 +43,29 @@ class Run:
         )
         start = time.perf_counter()
         cache = AssetCache()
-        results = _build_with_progress(set_entries(self.set_name, cache, self.seed), PipelineConfig(), cache,
-                                       self.workers)
+        results = _build_with_progress(
+            set_entries(self.set_name, cache, self.seed), PipelineConfig(), cache, self.workers
+        )
         table = Table("object", "hulls", "mass kg", "poses", "at rest", "max rest time s", "unstable")
         drops = settled = 0
         for r in results:
             if r.asset is None:
                 continue
             a = r.asset
-            outcomes = [settle_on_table(a.hulls, a.physics, p.rotation_matrix, source=a.name) for p in a.stable_poses]
+            outcomes = [
+                settle_on_table(a.hulls, a.physics, p.rotation_matrix, source=a.name) for p in a.stable_poses
+            ]
             drops += len(outcomes)
             settled += sum(o.ok for o in outcomes)
             rest = [o.rest_time_s for o in outcomes if o.rest_time_s is not None]
             unstable = sorted({o.unstable for o in outcomes if o.unstable})
             table.add_row(
-                a.name, str(a.report.hull_count), f"{a.physics.mass_kg:.3f}", str(len(outcomes)),
-                f"{sum(o.ok for o in outcomes)}/{len(outcomes)}", f"{max(rest):.2f}" if rest else "-",
+                a.name,
+                str(a.report.hull_count),
+                f"{a.physics.mass_kg:.3f}",
+                str(len(outcomes)),
+                f"{sum(o.ok for o in outcomes)}/{len(outcomes)}",
+                f"{max(rest):.2f}" if rest else "-",
                 ", ".join(unstable) or "-",
             )
         console.print(table)

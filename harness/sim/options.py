@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import mujoco
+import numpy as np
 
 from harness.errors import ConfigError
 
@@ -86,7 +87,7 @@ class SimOptions:
         option.cone = CONES[self.cone]
         option.impratio = self.impratio
         option.noslip_iterations = self.noslip_iterations
-        option.gravity = list(self.gravity_m_s2)
+        option.gravity = np.asarray(self.gravity_m_s2, dtype=np.float64)
         sleep_bit = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
         if self.sleep:
             option.enableflags |= sleep_bit

@@ -23,7 +23,10 @@ def test_round_trip(tmp_path: Path, box_mesh: trimesh.Trimesh) -> None:
     assert back.physics == asset.physics and back.report == asset.report
     assert back.stable_poses == asset.stable_poses
     assert np.array_equal(back.sdf.values, asset.sdf.values)
-    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(back.hulls, asset.hulls))
+    assert all(
+        np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+        for a, b in zip(back.hulls, asset.hulls, strict=True)
+    )
     assert back.summary() == asset.summary()
 
 

@@ -28,7 +28,9 @@ def test_key_depends_on_content_config_and_options(box_file: Path, tmp_path: Pat
     base = asset_key(src, ObjectOptions(), FAST)
     assert base == asset_key(src, ObjectOptions(), FAST)
     assert base != asset_key(src, ObjectOptions(density_kg_m3=700.0), FAST)
-    assert base != asset_key(src, ObjectOptions(), PipelineConfig(sdf_samples_longest_axis=17, surface_samples=64))
+    assert base != asset_key(
+        src, ObjectOptions(), PipelineConfig(sdf_samples_longest_axis=17, surface_samples=64)
+    )
     moved = tmp_path / "elsewhere.stl"
     moved.write_bytes(box_file.read_bytes())
     assert asset_key(FileSource(moved), ObjectOptions(), FAST) == base  # content, not path

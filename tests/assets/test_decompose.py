@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 
 import numpy as np
+import pytest
 import trimesh
 
 from harness.assets.config import PipelineConfig
@@ -43,6 +44,14 @@ def test_l_shape_needs_two_hulls_that_cover_it() -> None:
 
 
 def test_convex_box_is_one_hull(box_mesh: trimesh.Trimesh) -> None:
-    hulls, report = decompose(box_mesh, PipelineConfig())
+    _, report = decompose(box_mesh, PipelineConfig())
     assert report.hull_count == 1 and report.inflation == np.float64(report.inflation)
     assert abs(report.inflation - 1.0) < 0.01
+
+
+def test_timeout_retries_at_a_coarser_threshold() -> None:
+    # A budget no CoACD run can meet: every attempt times out and the stated fallback is used.
+    mesh = _l_shape()
+    hulls, report = decompose(mesh, PipelineConfig(coacd_time_budget_s=0.01))
+    assert report.attempts == 4 and report.threshold == pytest.approx(0.2, abs=0.01)
+    assert report.fallback_convex_hull and len(hulls) == 1

@@ -11,15 +11,32 @@ from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.pipeline import process_mesh
 from harness.errors import AssetError
 
-FAST = PipelineConfig(sdf_samples_longest_axis=12, surface_samples=32, coacd_mcts_iterations=20, coacd_threshold=0.2,
-                      coacd_resolution=500, max_stable_poses=2)
+FAST = PipelineConfig(
+    sdf_samples_longest_axis=12,
+    surface_samples=32,
+    coacd_mcts_iterations=20,
+    coacd_threshold=0.2,
+    coacd_resolution=500,
+    max_stable_poses=2,
+)
 _BASES = {
     "box": lambda: trimesh.creation.box((0.05, 0.07, 0.03)),
     "sphere": lambda: trimesh.creation.icosphere(subdivisions=2, radius=0.04),
     "cylinder": lambda: trimesh.creation.cylinder(radius=0.02, height=0.08, sections=16),
 }
-_CORRUPTIONS = ("none", "nan", "drop_faces", "flip_faces", "duplicate", "scale_mm", "scale_tiny", "noise",
-                "collapse", "shuffle_indices", "random_soup")
+_CORRUPTIONS = (
+    "none",
+    "nan",
+    "drop_faces",
+    "flip_faces",
+    "duplicate",
+    "scale_mm",
+    "scale_tiny",
+    "noise",
+    "collapse",
+    "shuffle_indices",
+    "random_soup",
+)
 
 
 class _InMemory:
@@ -68,8 +85,12 @@ def _corrupt(base: trimesh.Trimesh, kind: str, rng: np.random.Generator) -> trim
 
 
 @settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(base=st.sampled_from(sorted(_BASES)), kind=st.sampled_from(_CORRUPTIONS), seed=st.integers(0, 2**16),
-       scale=st.sampled_from([1.0, "auto"]))
+@given(
+    base=st.sampled_from(sorted(_BASES)),
+    kind=st.sampled_from(_CORRUPTIONS),
+    seed=st.integers(0, 2**16),
+    scale=st.sampled_from([1.0, "auto"]),
+)
 def test_valid_asset_or_clear_error(base: str, kind: str, seed: int, scale: float | str) -> None:
     mesh = _corrupt(_BASES[base](), kind, np.random.default_rng(seed))
     try:

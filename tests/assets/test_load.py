@@ -39,7 +39,7 @@ def test_empty_file(tmp_path: Path) -> None:
 def test_obj_with_no_faces(tmp_path: Path) -> None:
     path = tmp_path / "points.obj"
     path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
-    with pytest.raises(AssetError, match="no triangle mesh|no triangles"):
+    with pytest.raises(AssetError, match=r"no triangle mesh|no triangles"):
         check_geometry(load_mesh_file(path), str(path))
 
 

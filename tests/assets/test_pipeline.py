@@ -20,9 +20,11 @@ REAL_MESHES = ("dexnet/vase.obj", "dexnet/bar_clamp.obj")
 @pytest.mark.parametrize("relative", REAL_MESHES)
 def test_real_mesh_import(shared_objects: Path, relative: str) -> None:
     path = shared_objects / relative
-    asset, _ = build_asset(FileSource(path), path.stem, ObjectOptions(density_kg_m3=1200.0), PipelineConfig(),
-                           AssetCache())
+    asset, _ = build_asset(
+        FileSource(path), path.stem, ObjectOptions(density_kg_m3=1200.0), PipelineConfig(), AssetCache()
+    )
     source = trimesh.load(path, force="mesh")
+    assert isinstance(source, trimesh.Trimesh)
     assert asset.report.faces <= max(PipelineConfig().max_faces * 2, 1) or not asset.report.repairs
     assert asset.mesh.is_volume
     assert abs(asset.mesh.volume / source.volume - 1.0) < 0.05

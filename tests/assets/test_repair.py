@@ -52,7 +52,12 @@ def test_small_hole_filled() -> None:
 
 def test_sliver_pieces_removed(box_mesh: trimesh.Trimesh) -> None:
     sliver = trimesh.Trimesh([[1, 1, 1], [1.001, 1, 1], [1, 1.001, 1]], [[0, 1, 2]])
-    fixed, report = repair_mesh(trimesh.util.concatenate([box_mesh, sliver]), "box+sliver")
+    joined = trimesh.Trimesh(
+        np.concatenate([box_mesh.vertices, sliver.vertices]),
+        np.concatenate([box_mesh.faces, sliver.faces + len(box_mesh.vertices)]),
+        process=False,
+    )
+    fixed, report = repair_mesh(joined, "box+sliver")
     assert report.removed_pieces == 1 and fixed.volume == pytest.approx(box_mesh.volume)
 
 
@@ -70,5 +75,5 @@ def test_open_cup_falls_back_to_winding_remesh() -> None:
 
 def test_nothing_but_slivers() -> None:
     tri = trimesh.Trimesh([[0, 0, 0], [1e-3, 0, 0], [0, 1e-3, 0]], [[0, 1, 2]])
-    with pytest.raises(AssetError, match="slivers|fewer than 4"):
+    with pytest.raises(AssetError, match=r"slivers|fewer than 4"):
         repair_mesh(tri, "tri.obj")
