@@ -28,8 +28,10 @@ from harness.assets.library import (
     record_import,
     set_entries,
 )
+from harness.assets.load import check_geometry, resolve_scale
 from harness.assets.pipeline import FileSource
 from harness.errors import AssetError, ConfigError
+from harness.viz.contact_sheet import SheetItem, render_contact_sheet
 
 
 def _workers(n: int) -> int:
@@ -160,6 +162,41 @@ class AssetsShow:
             "stable_poses": [pose.to_json() for pose in a.stable_poses],
         }
         print(json.dumps(out, indent=1, default=str))
+        return 0
+
+
+@dataclass(frozen=True)
+class AssetsSheet:
+    """Render a contact sheet (PNG) of a set: one labelled tile per object, with its size."""
+
+    set_name: Annotated[str, tyro.conf.arg(name="set")]
+    """The set to draw."""
+    out: Path | None = None
+    """Output PNG (default: <set>.png in the current folder)."""
+    columns: int = 10
+    """Tiles per row."""
+    tile_px: int = 200
+    """Tile width and height in pixels."""
+    seed: int = 0
+    """Seed of the procedural sets."""
+
+    def run(self) -> int:
+        entries = set_entries(self.set_name, AssetCache(), self.seed)
+        items = []
+        for entry in entries:
+            mesh = entry.source.load()
+            check_geometry(mesh, entry.source.label)
+            mesh.apply_scale(resolve_scale(float(max(mesh.extents)), entry.options.scale, entry.source.label))
+            items.append(SheetItem(entry.name, mesh))
+        out = self.out or Path(f"{self.set_name}.png")
+        render_contact_sheet(
+            items,
+            out,
+            title=f"{self.set_name} ({len(items)} objects)",
+            tile_px=self.tile_px,
+            columns=self.columns,
+        )
+        print(out)
         return 0
 
 

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import tyro
 
-from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsShow
+from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, AssetsShow
 from harness.cli.run_cmd import Run
 from harness.errors import GraspbenchError
 
@@ -17,12 +17,13 @@ AssetsCommand = (
     Annotated[AssetsImport, tyro.conf.subcommand("import")]
     | Annotated[AssetsList, tyro.conf.subcommand("list")]
     | Annotated[AssetsShow, tyro.conf.subcommand("show")]
+    | Annotated[AssetsSheet, tyro.conf.subcommand("sheet")]
 )
 
 
 @dataclass(frozen=True)
 class Assets:
-    """Object sets: import meshes, build and list sets, show one object."""
+    """Object sets: import meshes, build and list sets, show one object, draw a contact sheet."""
 
     command: AssetsCommand
 

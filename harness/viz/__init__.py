@@ -1,0 +1,1 @@
+"""Visualisation: contact sheets of object sets; rerun recordings of trials (later)."""
