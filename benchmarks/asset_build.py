@@ -56,6 +56,8 @@ def measure(entries: list[SetEntry], group: str, config: PipelineConfig, cache: 
                 "input_faces": r.input_faces,
                 "faces": r.faces,
                 "hulls": r.hull_count,
+                "coacd_threshold": r.coacd_threshold,
+                "coacd_attempts": r.coacd_attempts,
                 "inflation": round(r.hull_inflation, 3),
                 "volume_error": round(r.volume_error, 4),
                 "stable_poses": len(asset.stable_poses),

@@ -38,6 +38,7 @@ class BuildReport:
     input_volume_m3: float
     volume_m3: float
     coacd_threshold: float
+    coacd_attempts: int
     hull_count: int
     dropped_hulls: int
     hull_inflation: float

@@ -26,7 +26,7 @@ from harness.errors import AssetError
 
 CACHE_ENV = "GRASPBENCH_CACHE"
 # Bump when pipeline code changes its output, so old entries are never reused.
-PIPELINE_VERSION = "2"
+PIPELINE_VERSION = "3"
 _VERSIONED_PACKAGES = ("coacd", "trimesh", "mujoco", "manifold3d", "libigl", "numpy")
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -26,6 +27,7 @@ from harness.assets.procedural.sets import GENERATOR_VERSION, SET_NAMES, procedu
 from harness.errors import AssetError, ConfigError
 
 MANIFEST_VERSION = 1
+_SET_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 @dataclass(frozen=True)
@@ -92,10 +94,17 @@ def mesh_files(paths: Sequence[Path]) -> list[Path]:
     return out
 
 
-def record_import(set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]], cache: AssetCache) -> Path:
-    """Add (or replace, by name) objects in an imported set's manifest, atomically."""
+def check_import_set_name(set_name: str) -> None:
+    """An imported set needs a new, file-safe name."""
     if set_name in SET_NAMES:
         raise ConfigError(f"set {set_name!r} is a shipped procedural set; import into another name")
+    if not _SET_NAME.fullmatch(set_name):
+        raise ConfigError(f"set name {set_name!r} is not valid; use letters, digits, '_', '-' and '.'")
+
+
+def record_import(set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]], cache: AssetCache) -> Path:
+    """Add (or replace, by name) objects in an imported set's manifest, atomically."""
+    check_import_set_name(set_name)
     folder = sets_dir(cache)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{set_name}.json"

@@ -163,6 +163,7 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
         input_volume_m3=float(repaired.volume),
         volume_m3=float(mesh.volume),
         coacd_threshold=decomposition.threshold,
+        coacd_attempts=decomposition.attempts,
         hull_count=decomposition.hull_count,
         dropped_hulls=decomposition.dropped_hulls,
         hull_inflation=decomposition.inflation,

@@ -24,6 +24,7 @@ from harness.assets.library import (
     SetEntry,
     available_sets,
     build_entries,
+    check_import_set_name,
     mesh_files,
     record_import,
     set_entries,
@@ -72,6 +73,9 @@ class AssetsImport:
             friction=self.friction,
         )
         cache = AssetCache()
+        check_import_set_name(self.set_name)
+        if not self.paths:
+            raise ConfigError("assets import needs at least one mesh file or folder")
         files = mesh_files(self.paths)
         names = _unique_stems(files)
         entries = [SetEntry(n, FileSource(f), options) for n, f in zip(names, files, strict=True)]
