@@ -80,6 +80,7 @@ def main() -> None:
     parser.add_argument("--shared", type=Path, default=DEFAULT_SHARED, help="folder of real meshes")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "asset_build.json")
     parser.add_argument("--skip-procedural", action="store_true")
+    parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     args = parser.parse_args()
     config = PipelineConfig()
     with tempfile.TemporaryDirectory() as tmp:

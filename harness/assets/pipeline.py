@@ -69,7 +69,11 @@ class _Spec(Protocol):
 
 @dataclass(frozen=True)
 class ProceduralSource:
-    """A procedural object; its spec and generator version identify it."""
+    """A procedural object; its generator, parameters and generator version identify it.
+
+    Names and set membership are not part of the identity: `realworld`'s copy of a `novel`
+    object is the same asset, built once.
+    """
 
     spec: _Spec
     set_name: str
@@ -80,7 +84,9 @@ class ProceduralSource:
         return f"procedural:{self.set_name}/{self.spec.name}"
 
     def digest(self) -> str:
-        blob = json.dumps({"spec": self.spec.to_json(), "generator": self.generator_version}, sort_keys=True)
+        spec = self.spec.to_json()
+        geometry = {"family": spec["family"], "params": spec["params"]}
+        blob = json.dumps({"spec": geometry, "generator": self.generator_version}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def load(self) -> trimesh.Trimesh:

@@ -1,0 +1,125 @@
+"""Derive the policies' GripperSpec from the compiled Menagerie Robotiq 2F-85.
+
+policies/ may not import harness, so `policies.gripper.ROBOTIQ_2F85` holds numbers; this module is
+where they come from, and the test that re-measures them keeps the two in step.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from harness.errors import GraspbenchError
+from harness.sim.stability import check_stable
+from policies.gripper import GripperSpec
+
+# The grasp frame's axes (approach, closing, height) as columns in the 2F-85's pinch-site frame:
+# the pads extend along pinch +z, the right pad sits at pinch +y, so height = z x y = -x.
+PINCH_TO_GRASP = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+ACTUATOR = "fingers_actuator"
+PINCH_SITE = "pinch"
+LEFT_PADS = ("left_pad1", "left_pad2")
+RIGHT_PADS = ("right_pad1", "right_pad2")
+PALM_BODIES = ("base_mount", "base")
+# Openings sampled between ctrl 0 (open) and the top of the ctrl range (closed).
+N_OPENINGS = 6
+MAX_SETTLE_S = 2.0
+MIN_SETTLE_S = 0.3
+# The fingers are considered still below this joint speed.
+SETTLED_QVEL_RAD_S = 1e-3
+
+
+def _geom_corners(model: mujoco.MjModel, data: mujoco.MjData, geom_id: int) -> np.ndarray:
+    """(n, 3) world vertices of a box or mesh geom."""
+    if model.geom_type[geom_id] == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = int(model.geom_dataid[geom_id])
+        start, count = int(model.mesh_vertadr[mesh]), int(model.mesh_vertnum[mesh])
+        local = np.asarray(model.mesh_vert[start : start + count], dtype=np.float64)
+    elif model.geom_type[geom_id] == mujoco.mjtGeom.mjGEOM_BOX:
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float64)
+        local = signs * model.geom_size[geom_id]
+    else:
+        raise GraspbenchError(f"gripper geom {model.geom(geom_id).name!r} is neither a box nor a mesh")
+    return data.geom_xpos[geom_id] + local @ data.geom_xmat[geom_id].reshape(3, 3).T
+
+
+def _in_grasp_frame(model: mujoco.MjModel, data: mujoco.MjData, site: int, geoms: list[int]) -> np.ndarray:
+    """(n, 3) vertices of the given geoms, in the grasp frame centred on the pinch site."""
+    rotation = data.site_xmat[site].reshape(3, 3) @ PINCH_TO_GRASP
+    points = np.concatenate([_geom_corners(model, data, g) for g in geoms])
+    return (points - data.site_xpos[site]) @ rotation
+
+
+def _settle(model: mujoco.MjModel, data: mujoco.MjData, actuator: int, ctrl: float, dofs: np.ndarray) -> None:
+    mujoco.mj_resetData(model, data)
+    data.ctrl[actuator] = ctrl
+    while data.time < MAX_SETTLE_S:
+        mujoco.mj_step(model, data)
+        if data.time > MIN_SETTLE_S and float(np.abs(data.qvel[dofs]).max()) < SETTLED_QVEL_RAD_S:
+            break
+    reason = check_stable(model, data)
+    if reason is not None:
+        raise GraspbenchError(f"2F-85 unstable while measuring at ctrl {ctrl:g}: {reason}")
+
+
+def _pads(model: mujoco.MjModel, data: mujoco.MjData, site: int, prefix: str) -> tuple[np.ndarray, np.ndarray]:
+    """Left and right pad corners (8 per box) in the grasp frame; checks the expected layout."""
+    left = _in_grasp_frame(model, data, site, [model.geom(prefix + n).id for n in LEFT_PADS])
+    right = _in_grasp_frame(model, data, site, [model.geom(prefix + n).id for n in RIGHT_PADS])
+    if not left[:, 1].mean() < 0.0 < right[:, 1].mean():
+        raise GraspbenchError("the 2F-85 pads are not on the closing axis that PINCH_TO_GRASP expects")
+    return left, right
+
+
+def measure_2f85(model: mujoco.MjModel, prefix: str = "") -> GripperSpec:
+    """Measure a 2F-85 whose base is fixed in `model` (e.g. Menagerie's 2f85.xml compiled alone).
+
+    For N_OPENINGS ctrl values it settles the fingers and records, in the grasp frame at the pinch
+    site: the gap between the pad inner faces (width) and how far the pad tips reach ahead of the
+    site (tip offset). Pad and palm boxes are the pads' and housing's extents at full opening.
+    """
+    data = mujoco.MjData(model)
+    actuator = model.actuator(prefix + ACTUATOR).id
+    site = model.site(prefix + PINCH_SITE).id
+    palm_bodies = [model.body(prefix + n).id for n in PALM_BODIES]
+    palm = [
+        g
+        for g in range(model.ngeom)
+        if int(model.geom_bodyid[g]) in palm_bodies and (model.geom_contype[g] or model.geom_conaffinity[g])
+    ]
+    if not palm:
+        raise GraspbenchError(f"no collision geoms on the 2F-85 palm bodies {PALM_BODIES} (prefix {prefix!r})")
+    dofs = np.flatnonzero(np.isin(model.dof_bodyid, list(_subtree(model, model.body(prefix + "base").id))))
+    low, high = (float(v) for v in model.actuator_ctrlrange[actuator])
+
+    _settle(model, data, actuator, low, dofs)
+    _, open_right = _pads(model, data, site, prefix)
+    palm_points = _in_grasp_frame(model, data, site, palm)
+    rows: list[tuple[float, float]] = []
+    for ctrl in np.linspace(low, high, N_OPENINGS):
+        _settle(model, data, actuator, float(ctrl), dofs)
+        left, right = _pads(model, data, site, prefix)
+        width = float(right[:, 1].min() - left[:, 1].max())
+        tip = float((left[:, 0].max() + right[:, 0].max()) / 2.0)
+        rows.append((width, tip))
+    rows.sort()
+    pad = np.ptp(open_right, axis=0)  # union of the two pad boxes: (length, thickness, height)
+    palm_size = np.ptp(palm_points, axis=0)
+    return GripperSpec(
+        max_width_m=rows[-1][0],
+        pad_length_m=float(pad[0]),
+        pad_thickness_m=float(pad[1]),
+        pad_height_m=float(pad[2]),
+        palm_face_offset_m=-float(palm_points[:, 0].max()),
+        palm_size_m=(float(palm_size[0]), float(palm_size[1]), float(palm_size[2])),
+        tip_offset_table=tuple(rows),
+    )
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    """Body ids of `root` and all its descendants."""
+    ids = {root}
+    for body in range(root + 1, model.nbody):
+        if int(model.body_parentid[body]) in ids:
+            ids.add(body)
+    return ids
