@@ -107,6 +107,7 @@ def main() -> None:
         }
     result = {
         "machine": machine_info(),
+        "conditions": args.conditions or "not stated",
         "config": config.to_json(),
         "summary": summary,
         "objects": rows,

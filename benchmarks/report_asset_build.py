@@ -15,9 +15,7 @@ def main() -> None:
         "# Asset build benchmark",
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores, {m['memory_gb']} GB, {m['platform']}, "
-        f"Python {m['python']}; "
-        + ", ".join(f"{k} {v}" for k, v in m["versions"].items())
-        + ".",
+        f"Python {m['python']}; " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".",
         "",
         "Command: `python -m benchmarks.asset_build` (fresh temporary cache; cold build, then 3 cache hits).",
         "",
