@@ -32,8 +32,8 @@ def main() -> None:
         lines.append(
             f"| {r['group']} | {r['name']} | {r['input_faces']} | {r['faces']} "
             f"| {r['stages_s']['coacd']:.1f} | {r['coacd_threshold']} ({r['coacd_attempts']}) | {r['hulls']} "
-            f"| {r['inflation']:.2f} | {r['cold_s']:.1f} | {r['hit_s'] * 1000:.0f} | {r['hit_over_cold']:.4f} "
-            f"| {r['volume_error']:+.2%} |"
+            f"| {r['inflation']:.2f} | {r['cold_s']:.1f} | {r['hit_s'] * 1000:.0f} "
+            f"| {r['hit_over_cold']:.4f} | {r['volume_error']:+.2%} |"
         )
     lines += ["", "Summary per group:", "", "```json", json.dumps(data["summary"], indent=1), "```", ""]
     (RESULTS / "asset_build.md").write_text("\n".join(lines))
