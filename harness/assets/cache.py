@@ -17,6 +17,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterator
+from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,11 @@ class AssetCache:
             asset = build()
             self._publish(key, asset)
             return asset, False
+
+    def store(self, key: str, asset: ObjectAsset) -> None:
+        """Publish `asset` under `key` (atomically; replaces an existing entry)."""
+        with self._lock(key):
+            self._publish(key, replace(asset, key=key))
 
     def _publish(self, key: str, asset: ObjectAsset) -> None:
         final = self.entry_dir(key)

@@ -27,8 +27,14 @@ def run_coacd_bounded(
 ) -> list[tuple[np.ndarray, np.ndarray]] | None:
     """CoACD's parts for the mesh (vertices (n, 3) float64, faces (m, 3) int32), or None on timeout.
 
-    Raises RuntimeError if the child dies (CoACD segfaults on some degenerate inputs).
+    Raises RuntimeError if the child dies (CoACD segfaults on some degenerate inputs). A daemonic
+    process (a multiprocessing.Pool worker) may not have children: there CoACD runs in-process,
+    without a budget, and the caller's process pool is what bounds it.
     """
+    if multiprocessing.current_process().daemon:
+        coacd.set_log_level("error")
+        parts = coacd.run_coacd(coacd.Mesh(vertices, faces), **kwargs)
+        return [(np.asarray(v, np.float64), np.asarray(f, np.int64)) for v, f in parts]
     ctx = multiprocessing.get_context("spawn")
     out = ctx.Queue()
     child = ctx.Process(target=_run, args=(vertices, faces, kwargs, out), daemon=True)

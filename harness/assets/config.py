@@ -83,14 +83,19 @@ class ObjectOptions:
         density_kg_m3: bulk density; ignored when mass_kg is given.
         mass_kg: total mass; the density is then derived from it.
         friction: sliding friction coefficient of the object's surface.
+        coacd_threshold: this object's CoACD threshold, overriding the pipeline's. Imports record
+            it when the time budget forced a coarser one, so a rebuild repeats the same choice.
     """
 
     scale: ScaleMode = 1.0
     density_kg_m3: float = 500.0
     mass_kg: float | None = None
     friction: float = 1.0
+    coacd_threshold: float | None = None
 
     def __post_init__(self) -> None:
+        if self.coacd_threshold is not None and not 0.0 < self.coacd_threshold <= 1.0:
+            raise ConfigError(f"coacd_threshold must be in (0, 1], got {self.coacd_threshold}")
         if self.scale != "auto" and (
             not isinstance(self.scale, int | float) or not math.isfinite(self.scale) or self.scale <= 0
         ):

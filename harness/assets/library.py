@@ -13,7 +13,7 @@ import re
 import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -22,7 +22,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.load import MESH_SUFFIXES
-from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, build_asset
+from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, asset_key, build_asset
 from harness.assets.procedural.sets import GENERATOR_VERSION, SET_NAMES, procedural_set
 from harness.errors import AssetError, ConfigError
 
@@ -102,7 +102,12 @@ def check_import_set_name(set_name: str) -> None:
         raise ConfigError(f"set name {set_name!r} is not valid; use letters, digits, '_', '-' and '.'")
 
 
-def record_import(set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]], cache: AssetCache) -> Path:
+def record_import(
+    set_name: str,
+    entries: Sequence[tuple[SetEntry, ObjectAsset]],
+    cache: AssetCache,
+    config: PipelineConfig,
+) -> Path:
     """Add (or replace, by name) objects in an imported set's manifest, atomically."""
     check_import_set_name(set_name)
     folder = sets_dir(cache)
@@ -113,10 +118,18 @@ def record_import(set_name: str, entries: Sequence[tuple[SetEntry, ObjectAsset]]
         objects = {o["name"]: o for o in json.loads(path.read_text())["objects"]}
     for entry, asset in entries:
         assert isinstance(entry.source, FileSource)
+        options = entry.options
+        if asset.report.coacd_threshold != (options.coacd_threshold or config.coacd_threshold):
+            # The time budget chose a coarser threshold: record it, and file the asset under the
+            # key of the recorded options, so that rebuilding the set repeats exactly this choice.
+            options = replace(options, coacd_threshold=asset.report.coacd_threshold)
+            key = asset_key(entry.source, options, config)
+            cache.store(key, asset)
+            asset = replace(asset, key=key)
         objects[entry.name] = {
             "name": entry.name,
             "path": str(entry.source.path.resolve()),
-            "options": entry.options.to_json(),
+            "options": options.to_json(),
             "key": asset.key,
         }
     manifest = {

@@ -9,7 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Protocol
 
@@ -136,6 +136,8 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
     physics = mass_properties(
         mesh, label, density_kg_m3=options.density_kg_m3, mass_kg=options.mass_kg, friction=options.friction
     )
+    if options.coacd_threshold is not None:
+        config = replace(config, coacd_threshold=options.coacd_threshold)
     hulls, decomposition = decompose(mesh, config, label)
     lap("coacd")
     sdf = compute_sdf_grid(

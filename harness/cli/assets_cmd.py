@@ -79,12 +79,11 @@ class AssetsImport:
         files = mesh_files(self.paths)
         names = _unique_stems(files)
         entries = [SetEntry(n, FileSource(f), options) for n, f in zip(names, files, strict=True)]
-        results = _build_with_progress(
-            entries, PipelineConfig(coacd_threshold=self.coacd_threshold), cache, self.workers
-        )
+        config = PipelineConfig(coacd_threshold=self.coacd_threshold)
+        results = _build_with_progress(entries, config, cache, self.workers)
         good = [(r.entry, r.asset) for r in results if r.asset is not None]
         if good:
-            path = record_import(self.set_name, good, cache)
+            path = record_import(self.set_name, good, cache, config)
             Console(stderr=True).print(f"set '{self.set_name}': {len(good)} object(s) recorded in {path}")
         _print_table([r.asset for r in results if r.asset is not None])
         return _report_failures(results)

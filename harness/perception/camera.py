@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Self
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 from harness.errors import ConfigError
 
@@ -71,7 +71,7 @@ class CameraIntrinsics:
             raise ConfigError(f"focal lengths fx={self.fx}, fy={self.fy} must be positive pixels")
 
     @classmethod
-    def from_fovy(cls, fovy_deg: float, width: int, height: int) -> Self:
+    def from_fovy(cls, fovy_deg: float, width: int, height: int) -> CameraIntrinsics:
         """Square pixels and a centred principal point from a vertical field of view."""
         if not 0.0 < fovy_deg < 180.0:
             raise ConfigError(f"fovy_deg {fovy_deg} must be in (0, 180)")
@@ -120,7 +120,7 @@ class CameraPose:
         object.__setattr__(self, "world_from_camera", t)
 
     @classmethod
-    def from_rt(cls, rotation: np.ndarray, position_m: np.ndarray) -> Self:
+    def from_rt(cls, rotation: ArrayLike, position_m: ArrayLike) -> CameraPose:
         """From a world-from-camera rotation (3, 3) (OpenCV axes as columns) and position (3,)."""
         t = np.eye(4)
         t[:3, :3] = rotation
@@ -128,9 +128,7 @@ class CameraPose:
         return cls(t)
 
     @classmethod
-    def look_at(
-        cls, eye_m: np.ndarray, target_m: np.ndarray, up: np.ndarray | tuple[float, float, float] = (0, 0, 1)
-    ) -> Self:
+    def look_at(cls, eye_m: ArrayLike, target_m: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> CameraPose:
         """Camera at `eye_m` (3,) looking at `target_m` (3,), image "up" (-y) toward `up` (3,).
 
         When the view direction is parallel to `up` (looking straight down with a z-up), world
@@ -149,13 +147,13 @@ class CameraPose:
         return cls.from_rt(np.stack([x, y, z], axis=1), eye)
 
     @classmethod
-    def from_mujoco(cls, pos_m: np.ndarray, xmat: np.ndarray) -> Self:
+    def from_mujoco(cls, pos_m: ArrayLike, xmat: ArrayLike) -> CameraPose:
         """From MuJoCo's camera position (3,) and orientation (9,) or (3, 3), e.g. data.cam_xmat."""
         r_mj = np.asarray(xmat, np.float64).reshape(3, 3)
         return cls.from_rt(r_mj @ CV_FROM_MJ, np.asarray(pos_m, np.float64))
 
     @classmethod
-    def from_data(cls, model: mujoco.MjModel, data: mujoco.MjData, camera: int | str) -> Self:
+    def from_data(cls, model: mujoco.MjModel, data: mujoco.MjData, camera: int | str) -> CameraPose:
         """The current world pose of a model camera (needs mj_forward or mj_kinematics first)."""
         cid = camera_id(model, camera)
         return cls.from_mujoco(data.cam_xpos[cid], data.cam_xmat[cid])

@@ -2,8 +2,8 @@
 
 Un-projection uses pixel centres (u + 0.5, v + 0.5), the convention MuJoCo renders with, so a
 point projects back onto the pixel it came from. Normals come from the organised image
-neighbourhood (cross product of central differences), which is ~10x cheaper than a k-NN PCA
-and exact for planes; they are oriented toward the camera.
+neighbourhood (cross product of image-space tangents), which needs no neighbour search and is
+exact for planes; they are oriented toward the camera.
 """
 
 from __future__ import annotations
@@ -67,52 +67,49 @@ def camera_points(depth_m: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarr
     return np.stack([x, y, z], axis=-1)
 
 
-def _shifted(a: np.ndarray, axis: int, offset: int, fill: float | bool) -> np.ndarray:
-    """`a` moved so that out[i] = a[i + offset] along `axis` (0 or 1), `fill` past the border."""
-    out = np.full_like(a, fill)
-    n = a.shape[axis]
-    src = [slice(None)] * a.ndim
-    dst = [slice(None)] * a.ndim
-    src[axis] = slice(max(offset, 0), n + min(offset, 0))
-    dst[axis] = slice(max(-offset, 0), n - max(offset, 0))
-    out[tuple(dst)] = a[tuple(src)]
-    return out
-
-
 def image_normals(
     points_cam_m: np.ndarray, valid: np.ndarray, step_px: int = 1, jump_rel: float = DEFAULT_NORMAL_JUMP_REL
 ) -> np.ndarray:
-    """Camera-frame unit normals (H, W, 3) from organised points (H, W, 3), toward the camera.
+    """Camera-frame unit normals (H, W, 3) float32 from organised points (H, W, 3), toward the camera.
 
     Tangents are central differences over neighbours `step_px` away, one-sided where only one
     neighbour is usable (a neighbour is unusable when invalid or across a discontinuity: depth
     differing by more than `jump_rel` of the centre's), so silhouettes keep good normals. With
     no usable neighbour along an axis the normal falls back to the unit vector toward the
-    camera, the orientation prior of a depth view.
+    camera, the orientation prior of a depth view. Works per channel in float32 (2D slices of
+    one padded copy) because this is the cost centre of `depth_to_cloud`.
     """
-    p = points_cam_m
-    z = p[..., 2]
-    toward = -p / np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), _TINY)
-    tangents = []
+    h, w = valid.shape
+    s = step_px
+    chans = [np.pad(points_cam_m[..., k].astype(np.float32), s) for k in range(3)]
+    ok_pad = np.pad(valid, s)
+    centre = (slice(s, s + h), slice(s, s + w))
+    x, y, z = (c[centre] for c in chans)
     ok = valid.copy()
-    for axis in (1, 0):  # du (along columns), then dv (along rows)
+    tangents = []
+    for dr, dc in ((0, s), (s, 0)):  # du (along columns), then dv (along rows)
         ends = []
-        for offset in (step_px, -step_px):
-            nb_p = _shifted(p, axis, offset, 0.0)
-            nb_ok = _shifted(valid, axis, offset, False) & (np.abs(nb_p[..., 2] - z) <= jump_rel * z)
-            ends.append((nb_p, nb_ok))
-        (pp, gp), (pm, gm) = ends
-        hi = np.where(gp[..., None], pp, p)
-        lo = np.where(gm[..., None], pm, p)
-        tangents.append(hi - lo)
-        ok &= gp | gm
-    du, dv = tangents
-    n = np.cross(dv, du)  # x-right cross y-down points away; dv x du points toward the camera.
-    norm = np.linalg.norm(n, axis=-1)
+        for sign in (1, -1):
+            sl = (slice(s + sign * dr, s + sign * dr + h), slice(s + sign * dc, s + sign * dc + w))
+            nb = [c[sl] for c in chans]
+            good = ok_pad[sl] & (np.abs(nb[2] - z) <= jump_rel * z)
+            ends.append((nb, good))
+        (nb_p, g_p), (nb_m, g_m) = ends
+        tangents.append(
+            [np.where(g_p, a, c) - np.where(g_m, b, c) for a, b, c in zip(nb_p, nb_m, (x, y, z), strict=True)]
+        )
+        ok &= g_p | g_m
+    (ux, uy, uz), (vx, vy, vz) = tangents
+    # x-right cross y-down points away from the camera; dv x du points toward it.
+    n = np.stack([vy * uz - vz * uy, vz * ux - vx * uz, vx * uy - vy * ux], axis=-1)
+    norm = np.sqrt(np.sum(n * n, axis=-1))
     ok &= norm > _TINY
-    n = n / np.maximum(norm, _TINY)[..., None]
-    n *= np.where(np.sum(n * p, axis=-1) > 0, -1.0, 1.0)[..., None]
-    return np.where(ok[..., None], n, toward)
+    facing = n[..., 0] * x + n[..., 1] * y + n[..., 2] * z
+    n *= (np.where(facing > 0, -1.0, 1.0) / np.maximum(norm, _TINY)).astype(np.float32)[..., None]
+    if not ok.all():
+        p = np.stack([x, y, z], axis=-1)[~ok]
+        n[~ok] = -p / np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), _TINY)
+    return n
 
 
 def depth_to_cloud(
@@ -161,11 +158,12 @@ def voxel_downsample(cloud: PointCloud, voxel_m: float) -> PointCloud:
         raise ConfigError(f"voxel_m {voxel_m} must be positive")
     if len(cloud) == 0:
         return cloud
-    keys = np.floor(cloud.points_m / voxel_m).astype(np.int64)
-    _, first, inverse, counts = np.unique(
-        keys, axis=0, return_index=True, return_inverse=True, return_counts=True
-    )
-    inverse = inverse.ravel()
+    cells = np.floor(cloud.points_m / voxel_m).astype(np.int64)
+    cells -= cells.min(axis=0)
+    span = cells.max(axis=0) + 1
+    # One int64 key per voxel (x-major order): a 1-D unique is much faster than unique(axis=0).
+    keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]
+    _, first, inverse, counts = np.unique(keys, return_index=True, return_inverse=True, return_counts=True)
     n_vox = len(counts)
 
     def mean(values: np.ndarray) -> np.ndarray:

@@ -222,8 +222,8 @@ class DepthCamera:
     ) -> np.ndarray:
         """Colour image, shape (H, W, 3), uint8. Shadows are off by default: 7-15x faster on llvmpipe."""
         renderer = self._update(data, camera_id(self.model, camera), pose)
-        if not shadows:
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        # Scene flags persist across renders, so set the flag both ways.
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(shadows)
         return renderer.render()
 
     def capture(
@@ -246,10 +246,11 @@ class DepthCamera:
         )
 
     def close(self) -> None:
-        """Free the GL context (idempotent). Only the creating process may call it."""
+        """Free the GL context (idempotent). In a forked child the inherited context is left
+        alone (kept referenced, never freed there): it belongs to the parent."""
         if self._renderer is not None and self._pid == os.getpid():
             self._renderer.close()
-        self._renderer = None
+            self._renderer = None
         self._closed = True
 
     def __enter__(self) -> DepthCamera:

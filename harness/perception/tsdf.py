@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import skimage.measure
+from numpy.typing import ArrayLike
 
 from harness.errors import ConfigError
 from harness.perception.camera import INVALID_DEPTH_M, CameraIntrinsics, CameraPose
@@ -37,8 +38,8 @@ class TSDFVolume:
 
     def __init__(
         self,
-        origin_m: np.ndarray | tuple[float, float, float],
-        size_m: float | tuple[float, float, float] = 0.3,
+        origin_m: ArrayLike,
+        size_m: ArrayLike = 0.3,
         voxel_m: float = DEFAULT_VOXEL_M,
         trunc_m: float | None = None,
     ) -> None:
@@ -145,9 +146,11 @@ class TSDFVolume:
         near = (self.weight > 0) & (np.abs(self.tsdf) < SURFACE_TSDF_MAX)
         cubes = near[:-1, :-1, :-1].copy()
         for dx, dy, dz in np.ndindex(2, 2, 2):
-            cubes &= near[dx : dx + self.shape[0] - 1, dy : dy + self.shape[1] - 1, dz : dz + self.shape[2] - 1]
+            cubes &= near[
+                dx : dx + self.shape[0] - 1, dy : dy + self.shape[1] - 1, dz : dz + self.shape[2] - 1
+            ]
         mask = np.zeros(self.shape, bool)
-        mask[:-1, :-1, :-1] = cubes  # skimage reads a cube's mask at its lowest corner
+        mask[1:, 1:, 1:] = cubes  # skimage 0.26 reads a cube's mask at its highest corner (measured)
         if not mask.any():
             return np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros((0, 3))
         verts, faces, normals, _ = skimage.measure.marching_cubes(
@@ -159,7 +162,7 @@ class TSDFVolume:
 
 
 def wrist_sweep_poses(
-    center_m: np.ndarray | tuple[float, float, float],
+    center_m: ArrayLike,
     radius_m: float,
     height_m: float,
     n_views: int,

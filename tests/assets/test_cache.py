@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -79,9 +80,15 @@ def _slow_build(args: tuple[str, str, str]) -> tuple[bool, float]:
 
 def test_concurrent_builders_build_once(box_file: Path, tmp_path: Path) -> None:
     root = tmp_path / "cache"
-    ctx = multiprocessing.get_context("spawn")
-    with ctx.Pool(2) as pool:
-        results = pool.map(_slow_build, [(str(root), str(box_file), str(tmp_path / "m"))] * 2)
+    args = (str(root), str(box_file), str(tmp_path / "m"))
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        results = list(pool.map(_slow_build, [args, args]))
     assert sorted(c for c, _ in results) == [False, True]
-    entries = [p for p in (root / "objects").rglob("meta.json")]
-    assert len(entries) == 1
+    assert len(list((root / "objects").rglob("meta.json"))) == 1
+
+
+def test_builds_inside_a_daemonic_pool_worker(box_file: Path, tmp_path: Path) -> None:
+    # multiprocessing.Pool workers may not start children; CoACD then runs in-process.
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        [(cached, _)] = pool.map(_slow_build, [(str(tmp_path / "cache"), str(box_file), str(tmp_path / "m"))])
+    assert not cached

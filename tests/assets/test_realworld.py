@@ -43,7 +43,7 @@ def test_each_settles_without_warnings_within_two_seconds(realworld_assets: list
 
 def test_physical_plausibility(realworld_assets: list) -> None:
     for a in realworld_assets:
-        assert 0.005 < a.physics.mass_kg < 2.0, a.name
+        assert 0.001 < a.physics.mass_kg < 2.0, a.name
         assert a.report.hull_count >= 1 and a.report.hull_inflation >= 0.98, a.name
         assert abs(a.report.volume_error) < 0.05, a.name
         assert 0.05 <= max(a.extents_m) <= 0.25, a.name

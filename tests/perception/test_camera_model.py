@@ -121,7 +121,9 @@ def test_rendered_points_land_on_projection(gl: None, intr: CameraIntrinsics) ->
     np.testing.assert_allclose(measured, intr.project(cam_pts), atol=MARKER_TOL_PX)
     for axis, (f, c) in enumerate([(intr.fx, intr.cx), (intr.fy, intr.cy)]):
         normalised = cam_pts[:, axis] / cam_pts[:, 2]
-        f_fit, c_fit = np.linalg.lstsq(np.c_[normalised, np.ones(N_MARKERS)], measured[:, axis], rcond=None)[0]
+        f_fit, c_fit = np.linalg.lstsq(np.c_[normalised, np.ones(N_MARKERS)], measured[:, axis], rcond=None)[
+            0
+        ]
         assert f_fit == pytest.approx(f, abs=FOCAL_TOL_PX)
         assert c_fit == pytest.approx(c, abs=PRINCIPAL_TOL_PX)
 

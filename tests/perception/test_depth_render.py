@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import multiprocessing
 
 import mujoco
 import numpy as np
@@ -79,7 +80,9 @@ def test_background_is_invalid(gl: None) -> None:
 def test_box_edges_project_where_intrinsics_say(gl: None, intr: CameraIntrinsics) -> None:
     spec = _scene(intr)
     spec.worldbody.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_BOX, size=[BOX_HALF_M, BOX_HALF_M, BOX_TOP_M / 2], pos=[0, 0, BOX_TOP_M / 2]
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[BOX_HALF_M, BOX_HALF_M, BOX_TOP_M / 2],
+        pos=[0, 0, BOX_TOP_M / 2],
     )
     model, data = _compile(spec)
     with DepthCamera(model, intr.width, intr.height) as cam:
@@ -152,3 +155,41 @@ def test_lower_resolution_scales_intrinsics(gl: None) -> None:
         k = cam.intrinsics("top")
         assert (k.fx, k.cx, k.cy) == pytest.approx((307.5, 160.0, 120.0), abs=1e-3)
         np.testing.assert_allclose(cam.render_depth(data, "top"), 1.0, atol=DEPTH_TOL_M)
+
+
+def _render_in_child(cam: DepthCamera, data: mujoco.MjData, errors: multiprocessing.Queue[str]) -> None:
+    try:
+        cam.render_depth(data, "top")
+        errors.put("rendered with the parent's GL context")
+    except RuntimeError as exc:
+        errors.put(str(exc))
+
+
+@pytest.mark.render
+def test_forked_child_refuses_the_parents_context(gl: None) -> None:
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("fork start method unavailable on this platform")
+    model, data = _compile(_scene(SKEWED))
+    with DepthCamera(model, SKEWED.width, SKEWED.height) as cam:
+        cam.render_depth(data, "top")  # the context now exists in this process
+        ctx = multiprocessing.get_context("fork")
+        errors: multiprocessing.Queue[str] = ctx.Queue()
+        child = ctx.Process(target=_render_in_child, args=(cam, data, errors))
+        child.start()
+        message = errors.get(timeout=30)
+        child.join(timeout=30)
+    assert "inside each worker process" in message
+
+
+@pytest.mark.render
+def test_rgb_shadow_switch_does_not_stick(gl: None) -> None:
+    spec = _scene(SKEWED)
+    spec.worldbody.add_light(pos=[0.3, 0, 2.0], dir=[-0.15, 0, -1], castshadow=True)
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.05], pos=[0, 0, 0.15])
+    model, data = _compile(spec)
+    with DepthCamera(model, SKEWED.width, SKEWED.height) as cam:
+        plain = cam.render_rgb(data, "top")
+        shadowed = cam.render_rgb(data, "top", shadows=True)
+        again = cam.render_rgb(data, "top")
+    np.testing.assert_array_equal(plain, again)
+    assert np.abs(plain.astype(int) - shadowed.astype(int)).max() > 20

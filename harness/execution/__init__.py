@@ -1,0 +1,1 @@
+"""Grasp execution: IK and motion, the grasp sequence, and the success predicate (written once)."""

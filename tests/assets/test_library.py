@@ -1,0 +1,53 @@
+"""Object sets: imported-set manifests record what a rebuild needs to repeat the build exactly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import trimesh
+
+from harness.assets.cache import AssetCache
+from harness.assets.config import ObjectOptions, PipelineConfig
+from harness.assets.library import SetEntry, build_entries, mesh_files, record_import, set_entries
+from harness.assets.pipeline import FileSource, asset_key
+from harness.errors import AssetError, ConfigError
+
+
+def _l_shape(path: Path) -> Path:
+    a = trimesh.creation.box((0.08, 0.02, 0.02))
+    b = trimesh.creation.box((0.02, 0.06, 0.02))
+    b.apply_translation((0.03, 0.04, 0.0))
+    trimesh.boolean.union([a, b], engine="manifold").export(path)
+    return path
+
+
+def test_budget_forced_threshold_is_recorded_and_replayed(tmp_path: Path) -> None:
+    cache = AssetCache(tmp_path / "cache")
+    config = PipelineConfig(coacd_time_budget_s=0.01, sdf_samples_longest_axis=16, surface_samples=64)
+    entry = SetEntry("ell", FileSource(_l_shape(tmp_path / "ell.stl")), ObjectOptions())
+    [result] = build_entries([entry], config, cache)
+    assert result.asset is not None and result.asset.report.coacd_threshold == pytest.approx(0.2)
+    record_import("mine", [(entry, result.asset)], cache, config)
+    [replayed] = set_entries("mine", cache)
+    assert replayed.options.coacd_threshold == pytest.approx(0.2)
+    key = asset_key(replayed.source, replayed.options, config)
+    assert cache.contains(key)  # filed under the recorded options: no rebuild
+
+
+def test_shipped_set_names_are_reserved(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="shipped procedural set"):
+        record_import("train", [], AssetCache(tmp_path), PipelineConfig())
+    with pytest.raises(ConfigError, match="not valid"):
+        record_import("../evil", [], AssetCache(tmp_path), PipelineConfig())
+
+
+def test_folder_expansion(tmp_path: Path) -> None:
+    (tmp_path / "sub").mkdir()
+    trimesh.creation.box((0.05, 0.05, 0.05)).export(tmp_path / "sub" / "b.STL")
+    (tmp_path / "notes.txt").write_text("x")
+    assert [p.name for p in mesh_files([tmp_path])] == ["b.STL"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(AssetError, match="holds no mesh files"):
+        mesh_files([empty])
