@@ -57,8 +57,8 @@ def render_contact_sheet(
         name="sky",
         type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
         builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-        rgb1=np.array([1.0, 1.0, 1.0]),
-        rgb2=np.array([0.82, 0.85, 0.9]),
+        rgb1=[1.0, 1.0, 1.0],
+        rgb2=[0.82, 0.85, 0.9],
         width=64,
         height=64,
     )
@@ -69,9 +69,9 @@ def render_contact_sheet(
         spec.add_mesh(
             name=f"m{i}",
             uservert=(np.asarray(mesh.vertices) - mesh.bounds.mean(axis=0)).astype(np.float32).ravel(),
-            userface=np.asarray(mesh.faces, np.int32).ravel(),
+            userface=np.asarray(mesh.faces, np.int32).ravel().tolist(),
         )
-        geom = spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"m{i}", pos=centre)
+        geom = spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"m{i}", pos=centre.tolist())
         geom.rgba = np.array([*PALETTE[i % len(PALETTE)], 1.0], np.float32)
         centres.append((centre, float(np.linalg.norm(mesh.extents))))
     model = spec.compile()
