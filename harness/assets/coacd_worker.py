@@ -1,25 +1,24 @@
 """CoACD in a child process: a time budget it cannot overrun, and a crash that cannot take us down.
 
-This module imports only numpy and coacd so that a spawned child starts in well under a second.
+The child is `python -m harness.assets.coacd_worker`, fed the mesh on stdin and answering on
+stdout, rather than a multiprocessing child: it does not re-import the caller's `__main__`
+(scripts without a main guard work) and it may be started from daemonic pool workers.
+This module imports only numpy and coacd so that the child starts in a fraction of a second.
 """
 
 from __future__ import annotations
 
-import multiprocessing
-import queue
+import io
+import json
+import subprocess
+import sys
 from typing import Any
 
 import coacd
 import numpy as np
 
-# How long to wait for a child that finished to hand its result over.
-_RESULT_GRACE_S = 5.0
-
-
-def _run(vertices: np.ndarray, faces: np.ndarray, kwargs: dict[str, Any], out: Any) -> None:
-    coacd.set_log_level("error")
-    parts = coacd.run_coacd(coacd.Mesh(vertices, faces), **kwargs)
-    out.put([(np.asarray(v, np.float64), np.asarray(f, np.int64)) for v, f in parts])
+# Seconds a killed child gets to go away.
+_KILL_WAIT_S = 5.0
 
 
 def run_coacd_bounded(
@@ -27,29 +26,45 @@ def run_coacd_bounded(
 ) -> list[tuple[np.ndarray, np.ndarray]] | None:
     """CoACD's parts for the mesh (vertices (n, 3) float64, faces (m, 3) int32), or None on timeout.
 
-    Raises RuntimeError if the child dies (CoACD segfaults on some degenerate inputs). A daemonic
-    process (a multiprocessing.Pool worker) may not have children: there CoACD runs in-process,
-    without a budget, and the caller's process pool is what bounds it.
+    Raises RuntimeError if the child fails (CoACD can crash on degenerate input).
     """
-    if multiprocessing.current_process().daemon:
-        coacd.set_log_level("error")
-        parts = coacd.run_coacd(coacd.Mesh(vertices, faces), **kwargs)
-        return [(np.asarray(v, np.float64), np.asarray(f, np.int64)) for v, f in parts]
-    ctx = multiprocessing.get_context("spawn")
-    out = ctx.Queue()
-    child = ctx.Process(target=_run, args=(vertices, faces, kwargs, out), daemon=True)
-    child.start()
+    request = io.BytesIO()
+    np.savez(request, vertices=vertices, faces=faces, kwargs=np.array(json.dumps(kwargs)))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "harness.assets.coacd_worker"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
-        return out.get(timeout=budget_s)
-    except queue.Empty:
-        if child.is_alive():
-            child.kill()
-            child.join()
-            return None
-        raise RuntimeError(f"CoACD exited with code {child.exitcode} without a result") from None
-    finally:
-        if child.is_alive():
-            child.join(timeout=_RESULT_GRACE_S)
-            if child.is_alive():
-                child.kill()
-        out.close()
+        out, err = proc.communicate(request.getvalue(), timeout=budget_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate(timeout=_KILL_WAIT_S)
+        return None
+    if proc.returncode != 0:
+        tail = err.decode(errors="replace").strip().splitlines()[-1:] or ["no message"]
+        raise RuntimeError(f"CoACD exited with code {proc.returncode}: {tail[0]}")
+    with np.load(io.BytesIO(out)) as npz:
+        count = int(npz["count"])
+        return [(npz[f"v{i}"].astype(np.float64), npz[f"f{i}"].astype(np.int64)) for i in range(count)]
+
+
+def _serve() -> None:
+    with np.load(io.BytesIO(sys.stdin.buffer.read())) as npz:
+        vertices, faces = npz["vertices"], npz["faces"]
+        kwargs = json.loads(str(npz["kwargs"]))
+    coacd.set_log_level("off")
+    parts = coacd.run_coacd(coacd.Mesh(vertices, faces), **kwargs)
+    arrays: dict[str, Any] = {"count": np.array(len(parts))}
+    for i, (v, f) in enumerate(parts):
+        arrays[f"v{i}"] = np.asarray(v, np.float64)
+        arrays[f"f{i}"] = np.asarray(f, np.int64)
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    sys.stdout.buffer.write(buffer.getvalue())
+    sys.stdout.buffer.flush()
+
+
+if __name__ == "__main__":
+    _serve()
