@@ -133,7 +133,9 @@ class Cell:
         if len(self.table_size_m) != 2 or min(self.table_size_m) <= 0 or self.table_height_m <= 0:
             raise SceneError("table_size_m must be two positive numbers and table_height_m positive")
         if np.any(high[:2] - low[:2] > np.asarray(self.table_size_m)):
-            raise SceneError(f"the workspace {tuple(high - low)} does not fit on the table {self.table_size_m}")
+            raise SceneError(
+                f"the workspace {tuple(high - low)} does not fit on the table {self.table_size_m}"
+            )
 
     @property
     def workspace_centre_m(self) -> np.ndarray:
@@ -186,7 +188,10 @@ class SceneSpec:
         """A JSON-serialisable dict; `from_json` inverts it exactly."""
         cell = self.cell
         return {
-            "objects": [{"instance": o.instance, "asset": o.asset, "pose": [list(r) for r in o.pose]} for o in self.objects],
+            "objects": [
+                {"instance": o.instance, "asset": o.asset, "pose": [list(r) for r in o.pose]}
+                for o in self.objects
+            ],
             "robot": self.robot,
             "cell": {
                 "table_size_m": list(cell.table_size_m),

@@ -1,11 +1,11 @@
 """The cell's furniture and where the robot stands in it.
 
 The UR10e stands on a pedestal beside the table's -x edge, its mounting face level with the table
-top, reaching along +x. Its base axis is BASE_TO_WORKSPACE_M short of the workspace's near edge:
-top-down TCP poses 10 cm above the table were measured reachable with mink from 0.3 m (closer, the
-forearm hits the upper arm) to 1.3 m (full stretch) from the base axis, so the default 0.4 m
-workspace spans 0.45-0.87 m, with >= 0.15 m to spare at the near edge and >= 0.4 m at the far
-corners (tests/scene/test_table.py re-checks the corners).
+top, reaching along +x. Its base axis is BASE_TO_WORKSPACE_M short of the workspace's near edge.
+Measured with mink (top-down TCP 10 cm above the table, arm kept off the table): the default 0.4 m
+workspace spans 0.45-0.87 m from the base axis; the near edge's centre stays reachable 0.22 m
+closer in and the far corners 0.33 m further out in both x and y (about 1.29 m, full stretch).
+tests/scene/test_table.py checks the corners and the corners pushed 5 cm outward.
 """
 
 from __future__ import annotations

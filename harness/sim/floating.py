@@ -3,7 +3,7 @@
 The base is three slides and three hinges in one carrier body, driven by stiff position servos,
 with gravcomp: platform notes (section 3) measured this as more robust than a mocap weld, which
 lagged 183 mm under a 0.61 kg load with default weld softness. Joint targets for a TCP pose come
-from `FloatingHandles.joint_targets` (x, y, z in world metres; yaw, pitch, roll intrinsic ZYX).
+from `GripperHandles.joint_targets` (x, y, z in world metres; yaw, pitch, roll intrinsic ZYX).
 
 The carrier puts the TCP site at its origin with the top-down orientation at zero angles, so the
 Euler singularity (pitch = +-90 deg) falls on horizontal approaches, away from top-down grasps.
@@ -63,7 +63,7 @@ class FloatingConfig:
 
 
 @dataclass(frozen=True)
-class FloatingHandles:
+class GripperHandles:
     """Names of the floating gripper's elements in the compiled model."""
 
     config: FloatingConfig
@@ -116,7 +116,7 @@ def _site_pose_in_root(spec: mujoco.MjSpec, site_name: str) -> tuple[np.ndarray,
     return pos, quat / np.linalg.norm(quat)
 
 
-def add_floating_gripper(spec: mujoco.MjSpec, config: FloatingConfig) -> FloatingHandles:
+def add_floating_gripper(spec: mujoco.MjSpec, config: FloatingConfig) -> GripperHandles:
     """Add the carrier body with its 6 joints and servos, and attach the 2F-85 to it."""
     p = config.prefix
     gripper = gripper_spec()
@@ -124,7 +124,7 @@ def add_floating_gripper(spec: mujoco.MjSpec, config: FloatingConfig) -> Floatin
     carrier = spec.worldbody.add_body(name=p + "carrier", gravcomp=GRAVCOMP)
     carrier.explicitinertial = True
     carrier.mass = CARRIER_MASS_KG
-    carrier.inertia = [CARRIER_INERTIA_KG_M2] * 3
+    carrier.inertia = np.full(3, CARRIER_INERTIA_KG_M2)
     joints = tuple(p + n for n in BASE_JOINTS)
     axes = (*_SLIDE_AXES, *_HINGE_AXES)
     for index, (name, axis) in enumerate(zip(joints, axes, strict=True)):
@@ -137,12 +137,12 @@ def add_floating_gripper(spec: mujoco.MjSpec, config: FloatingConfig) -> Floatin
         )
         if slide:
             joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-            joint.range = [-SLIDE_RANGE_M, SLIDE_RANGE_M]
+            joint.range = np.array([-SLIDE_RANGE_M, SLIDE_RANGE_M])
         actuator = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=SLIDE_KP_N_M if slide else HINGE_KP_NM_RAD, dampratio=DAMPRATIO)
         limit = SLIDE_FORCE_LIMIT_N if slide else HINGE_TORQUE_LIMIT_NM
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        actuator.forcerange = [-limit, limit]
+        actuator.forcerange = np.array([-limit, limit])
     # Place the gripper so that its TCP site is the carrier origin with the TOP_DOWN axes.
     tcp_pos, tcp_quat = _site_pose_in_root(gripper, TCP_SITE)
     inv_pos, inv_quat = np.zeros(3), np.zeros(4)
@@ -151,16 +151,16 @@ def add_floating_gripper(spec: mujoco.MjSpec, config: FloatingConfig) -> Floatin
     mujoco.mju_mat2Quat(down_quat, TOP_DOWN.reshape(-1))
     frame_pos, frame_quat = np.zeros(3), np.zeros(4)
     mujoco.mju_mulPose(frame_pos, frame_quat, np.zeros(3), down_quat, inv_pos, inv_quat)
-    frame = carrier.add_frame(pos=frame_pos, quat=frame_quat)
+    frame = carrier.add_frame(pos=frame_pos.tolist(), quat=frame_quat.tolist())
     spec.attach(gripper, frame=frame, prefix=p + GRIPPER_PREFIX)
     return floating_handles(config)
 
 
-def floating_handles(config: FloatingConfig) -> FloatingHandles:
+def floating_handles(config: FloatingConfig) -> GripperHandles:
     """The names `add_floating_gripper(spec, config)` creates, without building anything."""
     p = config.prefix
     joints = tuple(p + n for n in BASE_JOINTS)
-    return FloatingHandles(
+    return GripperHandles(
         config=config,
         joints=joints,
         actuators=joints,

@@ -22,7 +22,7 @@ LEFT_PADS = ("left_pad1", "left_pad2")
 RIGHT_PADS = ("right_pad1", "right_pad2")
 PALM_BODIES = ("base_mount", "base")
 # Openings sampled between ctrl 0 (open) and the top of the ctrl range (closed).
-N_OPENINGS = 6
+N_OPENINGS = 8
 MAX_SETTLE_S = 2.0
 MIN_SETTLE_S = 0.3
 # The fingers are considered still below this joint speed.
@@ -62,7 +62,9 @@ def _settle(model: mujoco.MjModel, data: mujoco.MjData, actuator: int, ctrl: flo
         raise GraspbenchError(f"2F-85 unstable while measuring at ctrl {ctrl:g}: {reason}")
 
 
-def _pads(model: mujoco.MjModel, data: mujoco.MjData, site: int, prefix: str) -> tuple[np.ndarray, np.ndarray]:
+def _pads(
+    model: mujoco.MjModel, data: mujoco.MjData, site: int, prefix: str
+) -> tuple[np.ndarray, np.ndarray]:
     """Left and right pad corners (8 per box) in the grasp frame; checks the expected layout."""
     left = _in_grasp_frame(model, data, site, [model.geom(prefix + n).id for n in LEFT_PADS])
     right = _in_grasp_frame(model, data, site, [model.geom(prefix + n).id for n in RIGHT_PADS])
@@ -88,7 +90,9 @@ def measure_2f85(model: mujoco.MjModel, prefix: str = "") -> GripperSpec:
         if int(model.geom_bodyid[g]) in palm_bodies and (model.geom_contype[g] or model.geom_conaffinity[g])
     ]
     if not palm:
-        raise GraspbenchError(f"no collision geoms on the 2F-85 palm bodies {PALM_BODIES} (prefix {prefix!r})")
+        raise GraspbenchError(
+            f"no collision geoms on the 2F-85 palm bodies {PALM_BODIES} (prefix {prefix!r})"
+        )
     dofs = np.flatnonzero(np.isin(model.dof_bodyid, list(_subtree(model, model.body(prefix + "base").id))))
     low, high = (float(v) for v in model.actuator_ctrlrange[actuator])
 

@@ -91,8 +91,8 @@ def gripper_spec() -> mujoco.MjSpec:
     parent = pinch.parent
     parent.add_site(
         name=TCP_SITE,
-        pos=np.asarray(pinch.pos, dtype=np.float64),
-        quat=_quat_from_matrix(PINCH_TO_GRASP),
+        pos=np.asarray(pinch.pos, dtype=np.float64).tolist(),
+        quat=_quat_from_matrix(PINCH_TO_GRASP).tolist(),
         size=[0.004, 0.004, 0.004],
         group=5,
     )
@@ -196,8 +196,10 @@ def add_arm(spec: mujoco.MjSpec, config: ArmConfig) -> ArmHandles:
     """Attach the UR10e (2F-85 at its attachment_site) to `spec`'s world; return the names.
 
     Menagerie's arm servos are kept: position actuators, kp 5000 N m/rad, kv 500, force limits
-    330/150/56 N m, which implicitfast integrates stably (see tests/sim/test_robot.py). Joint ranges
-    stay radians (the child's compiler settings survive attach; the test checks +-2 pi).
+    330/150/56 N m. Their kv needs an implicit integrator: under implicitfast (SimOptions' default)
+    a joint swing with the gripper closing runs warning-free and settles to 0.3 mrad, while RK4 and
+    Euler leave the wrists in a 0.02-0.1 rad limit cycle (tests/sim/test_robot.py). Joint ranges
+    stay radians: the arm's own compiler settings survive attach, whatever the parent's.
     """
     arm = load_menagerie(UR10E_ROBOT, UR10E_ENTRY)
     gripper = gripper_spec()
@@ -208,7 +210,7 @@ def add_arm(spec: mujoco.MjSpec, config: ArmConfig) -> ArmHandles:
     _adopt_options(gripper, spec)
     arm.attach(gripper, site=arm.site(ATTACHMENT_SITE), prefix=GRIPPER_PREFIX)
     frame = spec.worldbody.add_frame(
-        pos=np.asarray(config.base_position_m, dtype=np.float64), quat=yaw_quat(config.base_yaw_rad)
+        pos=list(config.base_position_m), quat=yaw_quat(config.base_yaw_rad).tolist()
     )
     spec.attach(arm, frame=frame, prefix=config.prefix)
     return arm_handles(config)

@@ -1,0 +1,38 @@
+"""Fixtures for scene tests: tiny assets (see scene_assets) and the Menagerie check."""
+
+from __future__ import annotations
+
+import pytest
+import trimesh
+from scene_assets import TinyAsset, tiny_asset
+
+from harness.errors import MenagerieError
+from harness.sim.robot import ROBOTIQ_ENTRY, ROBOTIQ_ROBOT, UR10E_ENTRY, UR10E_ROBOT, load_menagerie
+
+
+@pytest.fixture(scope="session")
+def box_asset() -> TinyAsset:
+    """A 4 x 6 x 10 cm box."""
+    return tiny_asset("box", trimesh.creation.box((0.04, 0.06, 0.10)))
+
+
+@pytest.fixture(scope="session")
+def five_assets() -> list[TinyAsset]:
+    """Five distinct small convex objects: three boxes and two cylinders (5-8 cm)."""
+    return [
+        tiny_asset("box_a", trimesh.creation.box((0.05, 0.05, 0.05))),
+        tiny_asset("box_b", trimesh.creation.box((0.04, 0.06, 0.08))),
+        tiny_asset("box_c", trimesh.creation.box((0.03, 0.05, 0.07))),
+        tiny_asset("cyl_a", trimesh.creation.cylinder(radius=0.025, height=0.07, sections=16)),
+        tiny_asset("cyl_b", trimesh.creation.cylinder(radius=0.02, height=0.08, sections=16)),
+    ]
+
+
+@pytest.fixture(scope="session")
+def menagerie() -> None:
+    """Skip, with the reason, where the UR10e and 2F-85 models cannot be loaded."""
+    try:
+        load_menagerie(UR10E_ROBOT, UR10E_ENTRY)
+        load_menagerie(ROBOTIQ_ROBOT, ROBOTIQ_ENTRY)
+    except MenagerieError as exc:
+        pytest.skip(str(exc))
