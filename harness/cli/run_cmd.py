@@ -68,7 +68,7 @@ class Run:
                 f"{max(rest):.2f}" if rest else "-",
                 ", ".join(unstable) or "-",
             )
-        console.print(table)
+        Console(width=max(120, console.width)).print(table)
         console.print(f"{settled}/{drops} drops came to rest; {time.perf_counter() - start:.1f} s")
         code = _report_failures(results)
         if settled < drops:
