@@ -1,11 +1,14 @@
-"""Scripted antipodal grasps from known geometry on every `realworld` object, executed on the arm.
+"""Scripted antipodal grasps from known geometry on every `realworld` object, on the arm and floating.
 
 For each object and each of its stable poses (up to 3), an isolated scene is drawn (seeded), and
 one top-down grasp is computed from the object's true surface: at a height `GRASP_DEPTH_M` below
 its top, the closing direction (searched in 5 degree yaw steps) that gives the narrowest
-cross-section, centred on that cross-section; width = cross-section + margin. The grasp is
-executed by `ArmExecutor` and its outcome cause recorded, with wall time per attempt. Depth
-rendering and TSDF fusion of the scene are timed alongside (the raw baseline for perception cost).
+cross-section, centred on that cross-section; width = cross-section + margin. The same grasp on
+the same object pose is executed twice: by `ArmExecutor` on the UR10e and by `FloatingExecutor` on
+the floating 2F-85 (the VGN/GIGA embodiment, moved by its servos rather than teleported). Causes
+are recorded side by side with the wall time of each attempt, so what the arm adds (reach, IK,
+link collisions) and what it costs show against the same physics. Depth rendering and TSDF fusion
+of the arm scene are timed alongside (the raw baseline for perception cost).
 
 Run:  python -m benchmarks.scripted_grasps [--out benchmarks/results/scripted_grasps.json]
 """
@@ -14,10 +17,12 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import json
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -28,12 +33,15 @@ from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
 from harness.execution.executor import ArmExecutor
+from harness.execution.floating import FloatingExecutor
 from harness.execution.ik import ArmIK
 from harness.perception.camera import CameraIntrinsics, add_camera
 from harness.perception.render import DepthCamera, configure_visual
 from harness.perception.tsdf import TSDFVolume, wrist_sweep_poses
-from harness.scene.build import build_mjspec, robot_handles, set_scene_state
+from harness.scene.build import build_mjspec, compile_scene, robot_handles, set_scene_state
 from harness.scene.isolated import isolated_scene
+from harness.scene.spec import SceneSpec
+from harness.sim.floating import GripperHandles
 from harness.sim.robot import ArmHandles
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
@@ -44,6 +52,7 @@ SLAB_HALF_M = 0.004
 POSES_PER_OBJECT = 3
 FUSION_VIEWS = 6
 CAMERA = "wrist_sweep"
+MODES = ("arm", "floating")
 
 
 def scripted_grasp(points_world: np.ndarray) -> Grasp | None:
@@ -82,6 +91,76 @@ def scripted_grasp(points_world: np.ndarray) -> Grasp | None:
     )
 
 
+def _attempt(executor: ArmExecutor | FloatingExecutor, grasp: Grasp, target: str) -> dict[str, Any]:
+    """Run one grasp; the row of its outcome with the wall time of `execute` alone."""
+    start = time.perf_counter()
+    outcome = executor.execute(grasp, target)
+    wall = time.perf_counter() - start
+    return {
+        "cause": outcome.cause.value,
+        "wall_s": round(wall, 4),
+        "sim_s": round(float(executor.data.time), 3),
+        "lift_m": round(outcome.lift_m, 4),
+        "slip_m": round(outcome.slip_m, 5),
+        "detail": outcome.detail,
+        "phase_wall_s": outcome.timings_s,
+    }
+
+
+def _floating_attempt(scene: SceneSpec, asset: ObjectAsset, grasp: Grasp) -> dict[str, Any]:
+    """The same object pose and grasp with the floating gripper instead of the arm."""
+    floating = dataclasses.replace(scene, robot="floating")
+    model, data = compile_scene(floating, {asset.name: asset})
+    handles = robot_handles(floating)
+    assert isinstance(handles, GripperHandles)
+    instance = floating.objects[0].instance
+    executor = FloatingExecutor(
+        model,
+        data,
+        handles,
+        {instance: model.body(instance).id},
+        ROBOTIQ_2F85,
+        table_z_m=floating.cell.table_top_z_m,
+    )
+    return _attempt(executor, grasp, instance)
+
+
+def _summary(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
+    causes = collections.Counter(r[mode]["cause"] for r in rows)
+    walls = [r[mode]["wall_s"] for r in rows if r[mode]["cause"] != "no_grasp"]
+    sims = [r[mode]["sim_s"] for r in rows if r[mode]["cause"] != "no_grasp"]
+    return {
+        "causes": dict(causes.most_common()),
+        "success_rate": round(causes.get("success", 0) / max(len(rows), 1), 3),
+        "wall_s_per_attempt": {
+            "median": round(statistics.median(walls), 4),
+            "mean": round(statistics.mean(walls), 4),
+            "max": round(max(walls), 4),
+        }
+        if walls
+        else None,
+        "sim_s_per_attempt": {"median": round(statistics.median(sims), 3)} if sims else None,
+        "phase_wall_s_median": _phase_medians([r[mode] for r in rows if r[mode]["cause"] != "no_grasp"]),
+    }
+
+
+def _phase_medians(attempts: list[dict[str, Any]]) -> dict[str, float]:
+    """Median wall seconds of each phase over the attempts that reached it (plan = IK on the arm)."""
+    phases = dict.fromkeys(p for a in attempts for p in a["phase_wall_s"])
+    return {
+        p: round(statistics.median(a["phase_wall_s"][p] for a in attempts if p in a["phase_wall_s"]), 4)
+        for p in phases
+    }
+
+
+def _side_by_side(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Cause counts per mode in one table, and how the two modes agree attempt by attempt."""
+    causes = sorted({r[m]["cause"] for r in rows for m in MODES})
+    table = {c: {m: sum(r[m]["cause"] == c for r in rows) for m in MODES} for c in causes}
+    pairs = collections.Counter(f"arm {r['arm']['cause']} / floating {r['floating']['cause']}" for r in rows)
+    return {"causes": table, "pairs": dict(pairs.most_common())}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -100,10 +179,11 @@ def main() -> None:
     ]
     rng = np.random.default_rng(args.seed)
     ik: ArmIK | None = None
-    rows = []
+    rows: list[dict[str, Any]] = []
     render_s: list[float] = []
     fusion_s: list[float] = []
     intrinsics = CameraIntrinsics()
+    no_grasp = {"cause": "no_grasp", "wall_s": 0.0}
     for asset in assets:
         for pose_index in range(min(POSES_PER_OBJECT, len(asset.stable_poses))):
             scene = isolated_scene(asset, pose_index, rng)
@@ -131,8 +211,9 @@ def main() -> None:
                     start = time.perf_counter()
                     volume.integrate(depth, intrinsics, pose)
                     fusion_s.append(time.perf_counter() - start)
+            row: dict[str, Any] = {"object": asset.name, "pose": pose_index}
             if grasp is None:
-                rows.append({"object": asset.name, "pose": pose_index, "cause": "no_grasp", "wall_s": 0.0})
+                rows.append({**row, "arm": no_grasp, "floating": no_grasp})
                 continue
             executor = ArmExecutor(
                 model,
@@ -143,32 +224,21 @@ def main() -> None:
                 table_z_m=scene.cell.table_top_z_m,
                 ik=ik,
             )
-            start = time.perf_counter()
-            outcome = executor.execute(grasp, placed.instance)
-            wall = time.perf_counter() - start
-            rows.append(
-                {
-                    "object": asset.name,
-                    "pose": pose_index,
-                    "cause": outcome.cause.value,
-                    "wall_s": round(wall, 4),
-                    "sim_s": round(float(data.time), 3),
-                    "lift_m": round(outcome.lift_m, 4),
-                    "slip_m": round(outcome.slip_m, 5),
-                    "width_m": round(grasp.width_m, 4),
-                    "detail": outcome.detail,
-                }
+            row["width_m"] = round(grasp.width_m, 4)
+            row["arm"] = _attempt(executor, grasp, placed.instance)
+            row["floating"] = _floating_attempt(scene, asset, grasp)
+            rows.append(row)
+            print(
+                f"{asset.name} pose {pose_index}: arm {row['arm']['cause']} ({row['arm']['wall_s']:.2f} s), "
+                f"floating {row['floating']['cause']} ({row['floating']['wall_s']:.2f} s)",
+                flush=True,
             )
-            print(f"{asset.name} pose {pose_index}: {outcome.cause.value} ({wall:.2f} s)", flush=True)
-    causes = collections.Counter(r["cause"] for r in rows)
-    walls = [r["wall_s"] for r in rows if r["wall_s"] > 0]
     result = {
         "machine": machine_info(),
         "conditions": args.conditions or "not stated",
         "attempts": len(rows),
-        "causes": dict(causes),
-        "success_rate": causes.get("success", 0) / max(len(rows), 1),
-        "arm_wall_s_per_attempt": {"median": statistics.median(walls), "max": max(walls)} if walls else None,
+        "modes": {m: _summary(rows, m) for m in MODES},
+        "side_by_side": _side_by_side(rows),
         "depth_render_640x480_s": {"median": statistics.median(render_s)} if render_s else None,
         "tsdf_integrate_per_view_s": {"median": statistics.median(fusion_s)} if fusion_s else None,
         "rows": rows,

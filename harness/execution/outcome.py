@@ -25,6 +25,8 @@ class Cause(str, Enum):
     """Held through the hold, lost during the shake."""
     WRONG_OBJECT = "wrong_object"
     """A different object than the targeted one was lifted."""
+    POLICY_ERROR = "policy_error"
+    """The policy raised or returned something that is not a valid grasp (NaN, wrong type)."""
     SIM_UNSTABLE = "sim_unstable"
     """MuJoCo warned, produced NaN, or bodies exploded: never a success, never silently retried."""
 
@@ -40,6 +42,8 @@ class GraspOutcome:
         lift_m: how far the held object rose above its pre-grasp height.
         slip_m: how far it moved relative to the gripper between the end of closing and the end
             of the hold (the lift's 'did it stay put').
+        shake_slip_m: the same motion measured from the end of closing to the end of the shake
+            (so it includes slip_m's share); None when no shake ran.
         detail: a human-readable note (e.g. the MuJoCo warning, the IK error).
         timings_s: wall-clock seconds per phase.
     """
@@ -49,6 +53,7 @@ class GraspOutcome:
     held: str | None = None
     lift_m: float = 0.0
     slip_m: float = 0.0
+    shake_slip_m: float | None = None
     detail: str = ""
     timings_s: dict[str, float] = field(default_factory=dict)
 
@@ -64,6 +69,7 @@ class GraspOutcome:
             "held": self.held,
             "lift_m": self.lift_m,
             "slip_m": self.slip_m,
+            "shake_slip_m": self.shake_slip_m,
             "detail": self.detail,
             "timings_s": dict(self.timings_s),
         }
@@ -76,6 +82,7 @@ class GraspOutcome:
             held=data.get("held"),
             lift_m=float(data.get("lift_m", 0.0)),
             slip_m=float(data.get("slip_m", 0.0)),
+            shake_slip_m=None if data.get("shake_slip_m") is None else float(data["shake_slip_m"]),
             detail=str(data.get("detail", "")),
             timings_s={k: float(v) for k, v in data.get("timings_s", {}).items()},
         )

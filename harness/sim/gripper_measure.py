@@ -1,7 +1,9 @@
-"""Derive the policies' GripperSpec from the compiled Menagerie Robotiq 2F-85.
+"""Derive the policies' GripperSpec and the ctrl -> opening table from the compiled Robotiq 2F-85.
 
 policies/ may not import harness, so `policies.gripper.ROBOTIQ_2F85` holds numbers; this module is
-where they come from, and the test that re-measures them keeps the two in step.
+where they come from, and the test that re-measures them keeps the two in step. The same holds for
+`OPENING_TABLE_2F85`: the executors open the fingers to a grasp's width through it instead of
+settling a gripper-only model in every process (tests/sim/test_gripper_measure.py re-measures it).
 """
 
 from __future__ import annotations
@@ -27,6 +29,32 @@ MAX_SETTLE_S = 2.0
 MIN_SETTLE_S = 0.3
 # The fingers are considered still below this joint speed.
 SETTLED_QVEL_RAD_S = 1e-3
+# The opening table samples the 0..255 ctrl range in steps of this many ctrl units.
+OPENING_CTRL_STEP = 15.0
+# Pad gap (m) at each ctrl of the 2F-85 actuator, free fingers settled from fully open, measured by
+# `measure_opening_table` on Menagerie robotiq_2f85 (commit 9e9185d7) under SimOptions(), rounded
+# to 0.1 mm. Almost linear at -0.30 mm per ctrl unit (driver joint target = ctrl * 0.8 / 255 rad);
+# the pads meet just before ctrl 255 (the joint stops at 0.78 of its 0.8 rad range).
+OPENING_TABLE_2F85: tuple[tuple[float, float], ...] = (
+    (0.0, 0.0852),
+    (15.0, 0.0808),
+    (30.0, 0.0763),
+    (45.0, 0.0716),
+    (60.0, 0.0668),
+    (75.0, 0.0618),
+    (90.0, 0.0568),
+    (105.0, 0.0516),
+    (120.0, 0.0464),
+    (135.0, 0.0410),
+    (150.0, 0.0356),
+    (165.0, 0.0302),
+    (180.0, 0.0247),
+    (195.0, 0.0191),
+    (210.0, 0.0135),
+    (225.0, 0.0079),
+    (240.0, 0.0023),
+    (255.0, 0.0),
+)
 
 
 def _geom_corners(model: mujoco.MjModel, data: mujoco.MjData, geom_id: int) -> np.ndarray:
@@ -93,20 +121,13 @@ def measure_2f85(model: mujoco.MjModel, prefix: str = "") -> GripperSpec:
         raise GraspbenchError(
             f"no collision geoms on the 2F-85 palm bodies {PALM_BODIES} (prefix {prefix!r})"
         )
-    dofs = np.flatnonzero(np.isin(model.dof_bodyid, list(_subtree(model, model.body(prefix + "base").id))))
+    dofs = _finger_dofs(model, prefix)
     low, high = (float(v) for v in model.actuator_ctrlrange[actuator])
 
     _settle(model, data, actuator, low, dofs)
     _, open_right = _pads(model, data, site, prefix)
     palm_points = _in_grasp_frame(model, data, site, palm)
-    rows: list[tuple[float, float]] = []
-    for ctrl in np.linspace(low, high, N_OPENINGS):
-        _settle(model, data, actuator, float(ctrl), dofs)
-        left, right = _pads(model, data, site, prefix)
-        width = float(right[:, 1].min() - left[:, 1].max())
-        tip = float((left[:, 0].max() + right[:, 0].max()) / 2.0)
-        rows.append((width, tip))
-    rows.sort()
+    rows = sorted(_opening(model, data, float(c), prefix) for c in np.linspace(low, high, N_OPENINGS))
     pad = np.ptp(open_right, axis=0)  # union of the two pad boxes: (length, thickness, height)
     palm_size = np.ptp(palm_points, axis=0)
     return GripperSpec(
@@ -118,6 +139,46 @@ def measure_2f85(model: mujoco.MjModel, prefix: str = "") -> GripperSpec:
         palm_size_m=(float(palm_size[0]), float(palm_size[1]), float(palm_size[2])),
         tip_offset_table=tuple(rows),
     )
+
+
+def _opening(model: mujoco.MjModel, data: mujoco.MjData, ctrl: float, prefix: str) -> tuple[float, float]:
+    """(pad gap, fingertip offset ahead of the pinch site), metres, with the fingers settled at ctrl."""
+    actuator = model.actuator(prefix + ACTUATOR).id
+    site = model.site(prefix + PINCH_SITE).id
+    dofs = _finger_dofs(model, prefix)
+    _settle(model, data, actuator, ctrl, dofs)
+    left, right = _pads(model, data, site, prefix)
+    width = float(right[:, 1].min() - left[:, 1].max())
+    return width, float((left[:, 0].max() + right[:, 0].max()) / 2.0)
+
+
+def measure_opening_table(
+    model: mujoco.MjModel, prefix: str = "", step: float = OPENING_CTRL_STEP
+) -> tuple[tuple[float, float], ...]:
+    """((ctrl, pad gap m), ...) for ctrl from open to closed in `step`s, fingers free and settled.
+
+    Same model requirements as `measure_2f85`. The gap is what a position target `ctrl` opens the
+    pads to when nothing is between them, which is what an executor needs before the approach.
+    """
+    data = mujoco.MjData(model)
+    low, high = (float(v) for v in model.actuator_ctrlrange[model.actuator(prefix + ACTUATOR).id])
+    ctrls = [*np.arange(low, high, step), high]
+    return tuple((float(c), _opening(model, data, float(c), prefix)[0]) for c in ctrls)
+
+
+def ctrl_for_opening(width_m: float, table: tuple[tuple[float, float], ...] = OPENING_TABLE_2F85) -> float:
+    """The ctrl that opens the pads to `width_m` (interpolated; clamped to the table's range).
+
+    The table's gap falls as ctrl rises; a width beyond the stroke gives the fully open ctrl.
+    """
+    rows = np.asarray(table, dtype=np.float64)
+    order = np.argsort(rows[:, 1])
+    return float(np.interp(width_m, rows[order, 1], rows[order, 0]))
+
+
+def _finger_dofs(model: mujoco.MjModel, prefix: str) -> np.ndarray:
+    """dof addresses of the gripper's joints (everything below its base body)."""
+    return np.flatnonzero(np.isin(model.dof_bodyid, list(_subtree(model, model.body(prefix + "base").id))))
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> set[int]:

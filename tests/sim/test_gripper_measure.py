@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from harness.sim.floating import FloatingConfig, add_floating_gripper
-from harness.sim.gripper_measure import PINCH_TO_GRASP, measure_2f85
+from harness.sim.gripper_measure import (
+    OPENING_TABLE_2F85,
+    PINCH_TO_GRASP,
+    ctrl_for_opening,
+    measure_2f85,
+    measure_opening_table,
+)
 from harness.sim.options import SimOptions
 from harness.sim.robot import GRIPPER_CTRL_CLOSED, GRIPPER_CTRL_OPEN, gripper_spec
 from harness.sim.stability import check_stable
@@ -69,6 +75,37 @@ def test_constants_match_the_measurement(measured: GripperSpec) -> None:
         assert ROBOTIQ_2F85.tip_offset_m(max(width, 0.0)) == pytest.approx(offset, abs=GEOMETRY_TOLERANCE_M)
     # GraspNet-baseline's collision model uses 6 cm fingers; the open 2F-85's are within a millimetre.
     assert ROBOTIQ_2F85.finger_length_m(MAX_GRASP_WIDTH_M) == pytest.approx(0.06, abs=1e-3)
+
+
+def test_opening_table_matches_the_model() -> None:
+    """OPENING_TABLE_2F85 against a fresh measurement, on the bare gripper and the floating one."""
+    spec = gripper_spec()
+    SimOptions().apply(spec)
+    floating = mujoco.MjSpec()
+    SimOptions().apply(floating)
+    handles = add_floating_gripper(floating, FloatingConfig())
+    for model, prefix in (
+        (spec.compile(), ""),
+        (floating.compile(), handles.gripper.base_body[: -len("base")]),
+    ):
+        table = measure_opening_table(model, prefix)
+        assert [c for c, _ in table] == [c for c, _ in OPENING_TABLE_2F85]
+        for (_, measured), (_, stored) in zip(table, OPENING_TABLE_2F85, strict=True):
+            assert measured == pytest.approx(stored, abs=GEOMETRY_TOLERANCE_M)
+    assert OPENING_TABLE_2F85[0] == (
+        GRIPPER_CTRL_OPEN,
+        pytest.approx(MAX_GRASP_WIDTH_M, abs=STROKE_TOLERANCE_M),
+    )
+    assert OPENING_TABLE_2F85[-1][0] == GRIPPER_CTRL_CLOSED
+
+
+def test_ctrl_for_opening_inverts_the_table() -> None:
+    for ctrl, width in OPENING_TABLE_2F85:
+        assert ctrl_for_opening(width) == pytest.approx(ctrl, abs=1e-6)
+    assert ctrl_for_opening(1.0) == GRIPPER_CTRL_OPEN
+    assert ctrl_for_opening(-1.0) == GRIPPER_CTRL_CLOSED
+    widths = [w for _, w in OPENING_TABLE_2F85]
+    assert widths == sorted(widths, reverse=True)
 
 
 def test_tcp_site_is_the_pinch_site_with_grasp_axes() -> None:

@@ -1,0 +1,131 @@
+"""The robot as the grasp sequence sees it: position servos, waypoints for them, what it touches.
+
+Kept apart from the sequence (harness.execution.phases) so that it stays about phases and timing;
+everything here is data or a pure function of (model, data).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from harness.sim.robot import GripperNames
+
+_BOX_SIGNS = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float64)
+
+
+@dataclass(frozen=True, eq=False)
+class MotionPlan:
+    """Servo targets, each (n,) in the robot's joint units, for the three moves of an attempt.
+
+    Attributes:
+        move: to the pre-grasp through the safe height; the last entry is the pre-grasp.
+        approach: the straight approach, one entry per waypoint after the pre-grasp.
+        lift: straight up from the grasp by the criteria's lift height.
+    """
+
+    move: tuple[np.ndarray, ...]
+    approach: tuple[np.ndarray, ...]
+    lift: tuple[np.ndarray, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class RobotServos:
+    """The robot as the sequence sees it: its position servos, their joints, its bodies.
+
+    Attributes:
+        actuators: (n,) int actuator ids of the servos, in joint-target order.
+        qpos: (n,) int qpos addresses of the joints those servos drive.
+        root_body: the body whose subtree is the robot (for contact checks).
+        gripper: names of the 2F-85's elements.
+    """
+
+    actuators: np.ndarray
+    qpos: np.ndarray
+    root_body: str
+    gripper: GripperNames
+
+
+class SimUnstable(Exception):
+    """Raised by a step when `check_stable` reports a problem; ends the attempt as sim_unstable."""
+
+
+def straight_line(start: np.ndarray, end: np.ndarray, spacing_m: float) -> list[np.ndarray]:
+    """Points (3,) from start to end at most `spacing_m` apart, excluding start, including end."""
+    n = max(2, int(np.ceil(np.linalg.norm(end - start) / spacing_m)) + 1)
+    return [start + s * (end - start) for s in np.linspace(0.0, 1.0, n)[1:]]
+
+
+class ContactRule(enum.Enum):
+    """Which robot contacts end a move as `approach_collision`."""
+
+    ANY = "any"
+    NOT_OBJECTS = "not_objects"
+    NONE = "none"
+
+
+def subtree_geoms(model: mujoco.MjModel, root: int) -> set[int]:
+    """Ids of the geoms on body `root` and all its descendants (the robot's geoms)."""
+    bodies = {root}
+    for body in range(root + 1, model.nbody):  # a child's id is always above its parent's
+        if int(model.body_parentid[body]) in bodies:
+            bodies.add(body)
+    return {g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in bodies}
+
+
+def robot_contact(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    robot_geoms: Collection[int],
+    object_bodies: Collection[int],
+    rule: ContactRule,
+) -> bool:
+    """Whether a contact between the robot and something else breaks `rule`.
+
+    ANY: every such contact does. NOT_OBJECTS: only contacts with non-object bodies (the table,
+    the pedestal) do; pushing an object is physics. NONE: nothing does.
+    """
+    if rule is ContactRule.NONE:
+        return False
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        g1, g2 = int(contact.geom1), int(contact.geom2)
+        r1, r2 = g1 in robot_geoms, g2 in robot_geoms
+        if r1 == r2:
+            continue
+        other = g2 if r1 else g1
+        if rule is ContactRule.ANY or int(model.geom_bodyid[other]) not in object_bodies:
+            return True
+    return False
+
+
+def check_box_geoms(model: mujoco.MjModel, geoms: Sequence[int]) -> None:
+    """Raise ValueError unless every geom is a box (what `fingertip_plane_m` can read)."""
+    if any(model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX for g in geoms):
+        names = [model.geom(g).name for g in geoms]
+        raise ValueError(f"pad geoms {names} must be boxes (the fingertip check reads their corners)")
+
+
+def box_corners(model: mujoco.MjModel, data: mujoco.MjData, geom: int) -> np.ndarray:
+    """(8, 3) world corners of a box geom."""
+    local = _BOX_SIGNS * model.geom_size[geom]
+    return data.geom_xpos[geom] + local @ data.geom_xmat[geom].reshape(3, 3).T
+
+
+def fingertip_plane_m(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    left_pads: Sequence[int],
+    right_pads: Sequence[int],
+    axis: np.ndarray,
+) -> float:
+    """How far along unit `axis` (the approach) the pad tips reach: the mean of both fingers'."""
+    tips = [
+        max(float((box_corners(model, data, g) @ axis).max()) for g in side)
+        for side in (left_pads, right_pads)
+    ]
+    return float(np.mean(tips))

@@ -1,0 +1,254 @@
+"""What a policy sees of a compiled scene: one fixed RealSense-like view, optionally a fused cloud.
+
+Two modes:
+- "single": one D435-like camera in front of and above the workspace (look-at from
+  `camera_distance_m`, `camera_elevation_deg` down), opposite the arm so the arm at home does not
+  occlude the workspace. The cloud, if on, is that view back-projected and cropped to the workspace.
+- "fused": the same fixed view for depth, segmentation and RGB, plus `n_views` wrist-sweep views
+  (VGN: 6 views, 0.6 m away, 30 deg from vertical) fused into a 5 mm TSDF over the workspace; the
+  cloud is the TSDF's surface with its normals. Sweep views hide the robot (geom group 2): a wrist
+  camera rides on the arm and never sees the arm from the outside, whereas rendering from those
+  poses with the arm at home would put the gripper right in front of one of the lenses.
+
+Clouds have a fixed size for Gymnasium: voxel-downsampled, then `max_points` drawn without
+replacement from the per-call Generator (kept in voxel order), or padded with zeros and
+`cloud_mask` False. Every random draw (depth noise, point sampling) comes from the Generator the
+caller passes, so an observation is a pure function of (scene state, config, generator state).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal, get_args
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from harness.errors import ConfigError
+from harness.perception.camera import CameraIntrinsics, CameraPose, add_camera
+from harness.perception.cloud import PointCloud, depth_to_cloud, voxel_downsample
+from harness.perception.noise import get_noise_model
+from harness.perception.render import DepthCamera, configure_visual, instance_lookup
+from harness.perception.tsdf import TSDFVolume, wrist_sweep_poses
+from harness.scene.spec import DEFAULT_CELL, Cell
+
+ObservationMode = Literal["single", "fused"]
+OBSERVATION_MODES: tuple[str, ...] = get_args(ObservationMode)
+OBSERVATION_CAMERA = "observer"
+# Geom groups the wrist-sweep renders show: objects and furniture (0), not the robot's visuals (2).
+SWEEP_GEOM_GROUPS = (0, 1)
+# Box bounds of the unbounded observation entries, chosen finite so check_env does not warn.
+POSE_BOUND = 100.0
+PIXEL_BOUND = 1e5
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """How a scene is observed (all lengths in metres, angles in degrees).
+
+    Attributes:
+        mode: "single" (the fixed view) or "fused" (fixed view + TSDF of wrist-sweep views).
+        intrinsics: pinhole model and image size of every view (D435 colour 640 x 480 by default).
+        noise: depth noise model name (`harness.perception.noise`: "none", "dex", "realsense").
+        camera_distance_m, camera_elevation_deg, camera_azimuth_deg: the fixed camera's look-at
+            from the workspace's bottom centre; azimuth from world +x counter-clockwise (0: the
+            side opposite the arm, which stands at -x).
+        n_views, sweep_distance_m, sweep_polar_deg: fused mode's wrist views on a circle around
+            the workspace centre, `sweep_polar_deg` from the vertical.
+        tsdf_voxel_m: TSDF voxel edge (VGN/GIGA: 5 mm).
+        cloud: include cloud, normals and cloud_mask (required in fused mode).
+        cloud_voxel_m: voxel size of the downsampling before the fixed-size draw.
+        max_points: fixed cloud size N.
+        crop_margin_m: the cloud (and the TSDF volume) extends this far beyond the workspace on
+            every side, so the table surface under and around the objects is kept.
+        segmentation: include per-pixel instance ids of the fixed view.
+        rgb: include the fixed view's colour image.
+        near_m, far_m: clip planes; depth beyond far is invalid (0).
+    """
+
+    mode: ObservationMode = "single"
+    intrinsics: CameraIntrinsics = field(default_factory=CameraIntrinsics)
+    noise: str = "none"
+    camera_distance_m: float = 0.6
+    camera_elevation_deg: float = 45.0
+    camera_azimuth_deg: float = 0.0
+    n_views: int = 6
+    sweep_distance_m: float = 0.6
+    sweep_polar_deg: float = 30.0
+    tsdf_voxel_m: float = 0.005
+    cloud: bool = True
+    cloud_voxel_m: float = 0.005
+    max_points: int = 4096
+    crop_margin_m: float = 0.02
+    segmentation: bool = True
+    rgb: bool = False
+    near_m: float = 0.1
+    far_m: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in OBSERVATION_MODES:
+            raise ConfigError(f"observation mode {self.mode!r} is not one of {OBSERVATION_MODES}")
+        if self.mode == "fused" and not self.cloud:
+            raise ConfigError("fused observations produce a cloud; set cloud=True or use mode='single'")
+        if self.n_views < 1 or self.max_points < 1:
+            raise ConfigError(f"n_views ({self.n_views}) and max_points ({self.max_points}) must be >= 1")
+        if not 0.0 < self.camera_elevation_deg <= 90.0 or not 0.0 <= self.sweep_polar_deg < 90.0:
+            raise ConfigError("camera_elevation_deg must be in (0, 90] and sweep_polar_deg in [0, 90)")
+        if min(self.camera_distance_m, self.sweep_distance_m, self.tsdf_voxel_m, self.cloud_voxel_m) <= 0:
+            raise ConfigError("camera distances and voxel sizes must be positive")
+        get_noise_model(self.noise)  # ConfigError naming the models if unknown
+
+
+def fixed_camera_pose(config: ObservationConfig, cell: Cell = DEFAULT_CELL) -> CameraPose:
+    """World-from-camera pose of the fixed view: look-at of the workspace's bottom centre."""
+    target = cell.workspace_centre_m
+    el, az = math.radians(config.camera_elevation_deg), math.radians(config.camera_azimuth_deg)
+    offset = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    return CameraPose.look_at(target + config.camera_distance_m * offset, target)
+
+
+def sweep_poses(config: ObservationConfig, cell: Cell = DEFAULT_CELL) -> list[CameraPose]:
+    """Fused mode's `n_views` wrist-camera poses around the workspace centre."""
+    polar = math.radians(config.sweep_polar_deg)
+    return wrist_sweep_poses(
+        cell.workspace_centre_m,
+        radius_m=config.sweep_distance_m * math.sin(polar),
+        height_m=config.sweep_distance_m * math.cos(polar),
+        n_views=config.n_views,
+    )
+
+
+def prepare_spec(spec: mujoco.MjSpec, config: ObservationConfig, cell: Cell = DEFAULT_CELL) -> None:
+    """Add the observation camera and fix clip planes and the offscreen buffer; before compile."""
+    add_camera(spec.worldbody, OBSERVATION_CAMERA, config.intrinsics, fixed_camera_pose(config, cell))
+    w, h = config.intrinsics.width, config.intrinsics.height
+    configure_visual(spec, config.near_m, config.far_m, w, h)
+
+
+def observation_space(config: ObservationConfig, max_instances: int) -> spaces.Dict:
+    """The Gymnasium space of `Observer.observe`'s dict; segmentation ids lie in [-1, max_instances)."""
+    h, w, n = config.intrinsics.height, config.intrinsics.width, config.max_points
+
+    def box(low: float, high: float, shape: tuple[int, ...], dtype: type) -> spaces.Box:
+        return spaces.Box(np.full(shape, low, dtype), np.full(shape, high, dtype), dtype=dtype)
+
+    entries: dict[str, spaces.Space[np.ndarray]] = {
+        "depth": box(0.0, config.far_m, (h, w), np.float32),
+        "intrinsics": box(-PIXEL_BOUND, PIXEL_BOUND, (3, 3), np.float32),
+        "extrinsics": box(-POSE_BOUND, POSE_BOUND, (4, 4), np.float32),
+    }
+    if config.segmentation:
+        entries["segmentation"] = box(-1, max(max_instances, 1) - 1, (h, w), np.int32)
+    if config.rgb:
+        entries["rgb"] = box(0, 255, (h, w, 3), np.uint8)
+    if config.cloud:
+        entries["cloud"] = box(-POSE_BOUND, POSE_BOUND, (n, 3), np.float32)
+        entries["normals"] = box(-1.0, 1.0, (n, 3), np.float32)
+        entries["cloud_mask"] = box(0, 1, (n,), np.bool_)
+    return spaces.Dict(entries)
+
+
+class Observer:
+    """Observes one compiled scene whose spec went through `prepare_spec` with the same config.
+
+    Owns its renderers (GL contexts): create it in the process that renders, `close()` it (or use
+    `with`) before dropping the model.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        config: ObservationConfig,
+        instance_ids: Mapping[str, int],
+        cell: Cell = DEFAULT_CELL,
+    ) -> None:
+        """`instance_ids` maps object body names to the ids written into `segmentation`."""
+        self.model, self.config, self.cell = model, config, cell
+        w, h = config.intrinsics.width, config.intrinsics.height
+        self._camera = DepthCamera(model, w, h)
+        self._sweep = (
+            DepthCamera(model, w, h, geom_groups=SWEEP_GEOM_GROUPS) if config.mode == "fused" else None
+        )
+        self._lookup = instance_lookup(model, instance_ids)
+        self._noise = get_noise_model(config.noise)
+        self.intrinsics = self._camera.intrinsics(OBSERVATION_CAMERA)
+        self._sweep_poses = sweep_poses(config, cell)
+        margin = config.crop_margin_m
+        self._crop_lo = np.asarray(cell.workspace_low_m) - margin
+        self._crop_hi = np.asarray(cell.workspace_high_m) + margin
+
+    def observe(self, data: mujoco.MjData, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """The observation dict (fresh arrays; shapes as `observation_space`):
+
+        depth (H, W) float32 metres (0 invalid), intrinsics (3, 3) float32, extrinsics (4, 4)
+        float32 world-from-camera (OpenCV axes); optionally segmentation (H, W) int32 (-1: not an
+        object), rgb (H, W, 3) uint8, cloud (N, 3) float32 world metres, normals (N, 3) float32,
+        cloud_mask (N,) bool (False rows are padding, zeros).
+        """
+        cfg = self.config
+        pose = CameraPose.from_data(self.model, data, OBSERVATION_CAMERA)
+        depth = self._noisy_depth(self._camera, data, None, rng)
+        obs: dict[str, np.ndarray] = {
+            "depth": depth,
+            "intrinsics": self.intrinsics.matrix.astype(np.float32),
+            "extrinsics": pose.world_from_camera.astype(np.float32),
+        }
+        if cfg.segmentation:
+            obs["segmentation"] = self._camera.render_instances(data, OBSERVATION_CAMERA, self._lookup)
+        if cfg.rgb:
+            obs["rgb"] = self.render_rgb(data)
+        if cfg.cloud:
+            cloud = self._fused_cloud(data, rng) if cfg.mode == "fused" else self._single_cloud(depth, pose)
+            obs["cloud"], obs["normals"], obs["cloud_mask"] = self._fixed_size(cloud, rng)
+        return obs
+
+    def render_rgb(self, data: mujoco.MjData) -> np.ndarray:
+        """The fixed view in colour, (H, W, 3) uint8 (robot included)."""
+        return self._camera.render_rgb(data, OBSERVATION_CAMERA)
+
+    def _noisy_depth(
+        self, camera: DepthCamera, data: mujoco.MjData, pose: CameraPose | None, rng: np.random.Generator
+    ) -> np.ndarray:
+        depth = self._noise.apply(camera.render_depth(data, OBSERVATION_CAMERA, pose), rng)
+        return np.minimum(depth, np.float32(self.config.far_m))  # noise may not leave the space
+
+    def _single_cloud(self, depth: np.ndarray, pose: CameraPose) -> PointCloud:
+        cloud = depth_to_cloud(depth, self.intrinsics, pose).crop(self._crop_lo, self._crop_hi)
+        return voxel_downsample(cloud, self.config.cloud_voxel_m)
+
+    def _fused_cloud(self, data: mujoco.MjData, rng: np.random.Generator) -> PointCloud:
+        assert self._sweep is not None
+        volume = TSDFVolume(self._crop_lo, self._crop_hi - self._crop_lo, self.config.tsdf_voxel_m)
+        for pose in self._sweep_poses:
+            depth = self._noisy_depth(self._sweep, data, pose, rng)
+            volume.integrate(depth, self.intrinsics, pose)
+        return voxel_downsample(volume.extract_cloud(), self.config.cloud_voxel_m)
+
+    def _fixed_size(self, cloud: PointCloud, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+        n = self.config.max_points
+        points = np.zeros((n, 3), np.float32)
+        normals = np.zeros((n, 3), np.float32)
+        mask = np.zeros(n, np.bool_)
+        if len(cloud) > n:
+            cloud = cloud.select(np.sort(rng.choice(len(cloud), n, replace=False)))
+        k = len(cloud)
+        points[:k] = cloud.points_m
+        if cloud.normals is not None:
+            normals[:k] = np.clip(cloud.normals, -1.0, 1.0)
+        mask[:k] = True
+        return points, normals, mask
+
+    def close(self) -> None:
+        """Free the GL contexts (idempotent)."""
+        self._camera.close()
+        if self._sweep is not None:
+            self._sweep.close()
+
+    def __enter__(self) -> Observer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

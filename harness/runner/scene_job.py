@@ -1,0 +1,146 @@
+"""One job of a run: one policy on one scene task, every attempt, as TrialRecords.
+
+Jobs run in worker processes. Everything random in a job flows from the task's seed (the scene's
+placement, the observation noise, the policy's draws), so a job gives the same records in any
+worker, in any order, before or after a crash.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from harness.env.config import EnvConfig
+from harness.env.grasp_env import ClutterGraspEnv, GraspEnv, IsolatedGraspEnv
+from harness.execution.outcome import Cause, GraspOutcome
+from harness.protocols.task import VGN_MAX_CONSECUTIVE_FAILURES, SceneTask
+from harness.scene.clutter import packed_scene, pile_scene
+from harness.scene.isolated import isolated_scene
+from harness.scene.spec import SceneAsset, SceneSpec
+from harness.store import TrialRecord
+from policies.base import Policy, reset_policy
+from policies.grasp import Grasp
+
+
+@dataclass(frozen=True)
+class JobSettings:
+    """What every job of a run shares (picklable: it travels to the workers)."""
+
+    run_id: str
+    policy: str
+    object_set: str
+    env: EnvConfig = field(default_factory=EnvConfig)
+
+
+def build_scene(task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig) -> SceneSpec:
+    """The task's scene, drawn from the task's own seed."""
+    rng = task.rng()
+    chosen = [assets[name] for name in task.objects]
+    if task.kind == "isolated":
+        asset = chosen[0]
+        pose = task.pose_index % len(asset.stable_poses)
+        return isolated_scene(asset, pose, rng, cell=env.cell, robot=env.robot, seed=task.seed)
+    if task.kind == "pile":
+        return pile_scene(
+            chosen, rng, cell=env.cell, robot=env.robot, seed=task.seed, options=env.sim, config=env.pile
+        )
+    return packed_scene(
+        chosen, rng, cell=env.cell, robot=env.robot, seed=task.seed, options=env.sim, config=env.packed
+    )
+
+
+class JobRunner:
+    """Holds a worker's envs and policy across jobs (building them costs seconds)."""
+
+    def __init__(self, settings: JobSettings, policy: Policy, assets: Sequence[SceneAsset]) -> None:
+        self.settings = settings
+        self.policy = policy
+        self.assets = {a.name: a for a in assets}
+        self._envs: dict[str, GraspEnv] = {}
+
+    def _env(self, task: SceneTask) -> GraspEnv:
+        key = "isolated" if task.kind == "isolated" else f"clutter/{task.max_attempts}"
+        if key not in self._envs:
+            cfg = replace(self.settings.env, assets=tuple(self.assets.values()))
+            if task.kind == "isolated":
+                self._envs[key] = IsolatedGraspEnv(cfg)
+            else:
+                self._envs[key] = ClutterGraspEnv(replace(cfg, attempts_per_scene=task.max_attempts))
+        return self._envs[key]
+
+    def run(self, task: SceneTask) -> list[TrialRecord]:
+        """Every attempt of `task`, in order; the last record carries extra["scene_done"] = True."""
+        env = self._env(task)
+        scene = build_scene(task, self.assets, self.settings.env)
+        obs, _ = env.reset(seed=task.seed, options={"scene": scene})
+        rng = np.random.default_rng([task.seed, 1])
+        reset_policy(self.policy)
+        records: list[TrialRecord] = []
+        failures = 0
+        for attempt in range(task.max_attempts):
+            started = time.time()
+            t0 = time.perf_counter()
+            grasp, problem = self._plan(obs, rng)
+            planned = time.perf_counter()
+            if grasp is None:
+                # Nothing was executed, so the scene cannot change: the scene ends here (VGN does
+                # the same); the metrics do not count it as a clutter attempt.
+                outcome = GraspOutcome(
+                    Cause.POLICY_ERROR if problem else Cause.NO_GRASP, detail=problem or ""
+                )
+                terminated, truncated = True, False
+            else:
+                obs, _, terminated, truncated, info = env.step(grasp.as_vector())
+                outcome = GraspOutcome.from_json(info["outcome"])
+            failures = 0 if outcome.success else failures + 1
+            stop = terminated or truncated
+            if task.stop_rule == "vgn" and failures >= VGN_MAX_CONSECUTIVE_FAILURES:
+                stop = True
+            records.append(
+                TrialRecord(
+                    run_id=self.settings.run_id,
+                    protocol=task.protocol,
+                    policy=self.settings.policy,
+                    object_set=self.settings.object_set,
+                    scene_id=task.scene_id,
+                    scene_index=task.index,
+                    attempt=attempt,
+                    seed=task.seed,
+                    target=outcome.target,
+                    grasp=TrialRecord.grasp_array(grasp),
+                    outcome=outcome,
+                    objects_presented=len(task.objects),
+                    started_at_s=started,
+                    wall_times_s={"policy": planned - t0, "total": time.perf_counter() - t0},
+                    extra={"scene_done": stop},
+                )
+            )
+            if stop:
+                break
+        return records
+
+    def _plan(
+        self, obs: Mapping[str, np.ndarray], rng: np.random.Generator
+    ) -> tuple[Grasp | None, str | None]:
+        """The policy's best grasp, or (None, why) if it raised or returned garbage."""
+        try:
+            grasps = self.policy.plan(obs, rng)
+        except Exception as exc:  # a policy bug is a recorded trial outcome, not a crashed run
+            return None, f"policy raised {type(exc).__name__}: {exc}"
+        if not grasps:
+            return None, None
+        best = grasps[0]
+        if not isinstance(best, Grasp):
+            return None, f"policy returned {type(best).__name__}, not a Grasp"
+        values = [*best.translation, *best.rotation.ravel(), best.width_m, best.depth_m, best.score]
+        if not all(math.isfinite(float(v)) for v in values):
+            return None, "policy returned a grasp with NaN or infinite values"
+        return best, None
+
+    def close(self) -> None:
+        for env in self._envs.values():
+            env.close()
