@@ -10,7 +10,7 @@ from typing import Annotated
 import tyro
 
 from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, AssetsShow
-from harness.cli.run_cmd import Run
+from harness.cli.run_cmd import Compare, Report, Run
 from harness.errors import GraspbenchError
 
 AssetsCommand = (
@@ -31,7 +31,12 @@ class Assets:
         return self.command.run()
 
 
-Command = Annotated[Assets, tyro.conf.subcommand("assets")] | Annotated[Run, tyro.conf.subcommand("run")]
+Command = (
+    Annotated[Assets, tyro.conf.subcommand("assets")]
+    | Annotated[Run, tyro.conf.subcommand("run")]
+    | Annotated[Report, tyro.conf.subcommand("report")]
+    | Annotated[Compare, tyro.conf.subcommand("compare")]
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,77 +1,175 @@
-"""`graspbench run`: the main job.
-
-The grasping protocols (isolated and cluttered trials on the UR10e) are not built yet. Until
-they are, `run` does what exists for real: it builds the object set through the full asset
-pipeline and runs a physical smoke trial on every object: a MuJoCo drop onto a table from each
-of its stable poses, which must come to rest without instability. It says so when it runs.
-"""
+"""`graspbench run`, `report` and `compare`: run protocols, write reports, compare runs."""
 
 from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass
-from typing import Annotated
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Annotated, Literal
 
 import tyro
 from rich.console import Console
-from rich.table import Table
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
-from harness.assets.cache import AssetCache
-from harness.assets.config import PipelineConfig
-from harness.assets.library import set_entries
-from harness.assets.stable_poses import settle_on_table
-from harness.cli.assets_cmd import _build_with_progress, _report_failures
+from harness.env.config import EnvConfig, load_assets
+from harness.errors import ConfigError
+from harness.perception.observation import ObservationConfig
+from harness.protocols.protocols import PROTOCOLS, ProtocolScale
+from harness.report.summary import write_report
+from harness.runner.run import STORE_FILE, RunConfig, run
+from harness.runner.run import Progress as RunProgress
+from harness.store import TrialRecord, TrialStore
+
+# `--quick`: a smoke run of the whole pipeline in about a minute (not a measurement).
+QUICK_OBJECTS = 4
+QUICK_SCENES = 1
 
 
 @dataclass(frozen=True)
 class Run:
-    """Run the main job on an object set (for now: asset build + a drop-test smoke trial per pose)."""
+    """Run a protocol for each policy on identical scenes, store every trial, write the report.
 
+    With no arguments: the paper's protocol (isolated + cluttered) on `realworld` with the
+    `antipodal` and `random` policies, printed as the paper's table with intervals and the paired
+    comparison. Trials are committed as they finish; `--resume` continues a killed run.
+    """
+
+    protocol: Annotated[str, tyro.conf.arg(help=f"one of {', '.join(PROTOCOLS)}")] = "paper"
     set_name: Annotated[str, tyro.conf.arg(name="set")] = "realworld"
-    """Object set to run on."""
+    """Object set to draw scenes from."""
+    policies: tuple[str, ...] = ("antipodal", "random")
+    """Policy names or module:attr specs; the first is the baseline of the comparison."""
     seed: int = 0
-    """Seed of the procedural sets."""
+    """Run seed; every scene's seed derives from it."""
+    repeats: int = 1
+    """Isolated placements per (object, pose): 10 gives 10x the paper's trials."""
+    scenes: int | None = None
+    """Clutter scene count (default: the protocol's, 10 for the paper)."""
+    objects: int | None = None
+    """Use only the first N objects of the set (quick experiments)."""
     workers: int = 0
-    """Worker processes for building (0: all cores)."""
+    """Worker processes (0: all cores). Results do not depend on it."""
+    robot: Literal["arm", "floating"] = "arm"
+    """UR10e + 2F-85, or the floating 2F-85 (VGN-like)."""
+    observation: Literal["single", "fused"] = "fused"
+    """One fixed camera, or a TSDF fused from wrist-sweep views (as the paper's KinectFusion)."""
+    noise: str = "none"
+    """Depth noise model: none, dex or realsense."""
+    out: Path = Path("runs/latest")
+    """Run folder: trials.sqlite, report.md, summary.json, plots."""
+    resume: bool = False
+    """Continue the run in --out instead of refusing to touch it."""
+    quick: bool = False
+    """Smoke run: 4 objects, 1 clutter scene."""
 
     def run(self) -> int:
-        console = Console()
-        console.print(
-            "[bold]graspbench run[/]: the grasp protocols are not implemented yet; this run builds "
-            f"'{self.set_name}' and drop-tests every object in each of its stable poses."
+        store_path = self.out / STORE_FILE
+        if store_path.exists() and not self.resume:
+            raise ConfigError(
+                f"{self.out} already holds a run; pass --resume to continue it or another --out"
+            )
+        console = Console(stderr=True)
+        objects = QUICK_OBJECTS if self.quick else self.objects
+        scenes = QUICK_SCENES if self.quick and self.scenes is None else self.scenes
+        env = EnvConfig(
+            object_set=self.set_name,
+            robot=self.robot,
+            observation=ObservationConfig(mode=self.observation, noise=self.noise),
+        )
+        if objects is not None:
+            env = replace(env, assets=load_assets(env)[:objects])
+        config = RunConfig(
+            protocol=self.protocol,
+            object_set=self.set_name,
+            policies=self.policies,
+            seed=self.seed,
+            scale=ProtocolScale(repeats=self.repeats, scenes=scenes),
+            env=env,
+            workers=self.workers,
+            out_dir=self.out,
         )
         start = time.perf_counter()
-        cache = AssetCache()
-        results = _build_with_progress(
-            set_entries(self.set_name, cache, self.seed), PipelineConfig(), cache, self.workers
-        )
-        table = Table("object", "hulls", "mass kg", "poses", "at rest", "max rest time s", "unstable")
-        drops = settled = 0
-        for r in results:
-            if r.asset is None:
-                continue
-            a = r.asset
-            outcomes = [
-                settle_on_table(a.hulls, a.physics, p.rotation_matrix, source=a.name) for p in a.stable_poses
-            ]
-            drops += len(outcomes)
-            settled += sum(o.ok for o in outcomes)
-            rest = [o.rest_time_s for o in outcomes if o.rest_time_s is not None]
-            unstable = sorted({o.unstable for o in outcomes if o.unstable})
-            table.add_row(
-                a.name,
-                str(a.report.hull_count),
-                f"{a.physics.mass_kg:.3f}",
-                str(len(outcomes)),
-                f"{sum(o.ok for o in outcomes)}/{len(outcomes)}",
-                f"{max(rest):.2f}" if rest else "-",
-                ", ".join(unstable) or "-",
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[sr]}"),
+            console=console,
+        ) as bar:
+            tasks: dict[str, TaskID] = {}
+
+            def show(p: RunProgress) -> None:
+                if p.policy not in tasks:
+                    tasks[p.policy] = bar.add_task(p.policy, total=p.total_jobs, sr="")
+                sr = f"SR {p.successes}/{p.attempts}" if p.attempts else ""
+                bar.update(tasks[p.policy], completed=p.done_jobs, sr=sr)
+
+            run(config, on_progress=show)
+        console.print(f"ran in {time.perf_counter() - start:.0f} s; trials in {store_path}")
+        return _report([self.out], self.out)
+
+
+@dataclass(frozen=True)
+class Report:
+    """Write report.md, summary.json and plots for a run folder, and print the paper-style table."""
+
+    run_dir: tyro.conf.Positional[Path]
+    """A folder written by `graspbench run`."""
+
+    def run(self) -> int:
+        return _report([self.run_dir], self.run_dir)
+
+
+@dataclass(frozen=True)
+class Compare:
+    """Compare the policies of several runs side by side, with paired statistics on shared scenes."""
+
+    run_dirs: tyro.conf.Positional[tuple[Path, ...]]
+    """Run folders; the first run's first policy is the baseline."""
+    out: Path = Path("runs/compare")
+    """Where to write the comparison report."""
+
+    def run(self) -> int:
+        if len(self.run_dirs) < 1:
+            raise ConfigError("compare needs at least one run folder")
+        return _report(list(self.run_dirs), self.out)
+
+
+def _records(run_dirs: list[Path]) -> dict[str, list[TrialRecord]]:
+    out: dict[str, list[TrialRecord]] = {}
+    for folder in run_dirs:
+        path = folder / STORE_FILE
+        if not path.is_file():
+            raise ConfigError(
+                f"{folder} holds no run ({STORE_FILE} missing); run `graspbench run --out {folder}`"
             )
-        Console(width=max(120, console.width)).print(table)
-        console.print(f"{settled}/{drops} drops came to rest; {time.perf_counter() - start:.1f} s")
-        code = _report_failures(results)
-        if settled < drops:
-            print("graspbench: error: some drops did not come to rest (see the table)", file=sys.stderr)
-            code = max(code, 1)
-        return code
+        with TrialStore(path) as store:
+            for rid in store.run_ids():
+                name = rid if rid not in out else f"{rid} ({folder.name})"
+                out[name] = list(store.records(rid))
+    return {k: v for k, v in out.items() if v}
+
+
+def _report(run_dirs: list[Path], out: Path) -> int:
+    records = _records(run_dirs)
+    if not records:
+        raise ConfigError(f"no trials recorded in {', '.join(map(str, run_dirs))}")
+    paths = write_report(records, out)
+    text = paths.report_md.read_text()
+    cut = text.find("\n## Per-object")
+    print(text if cut < 0 else text[:cut])
+    print(
+        f"report: {paths.report_md} (plots: {paths.rates_png.name}, {paths.causes_png.name})", file=sys.stderr
+    )
+    return 0
