@@ -30,7 +30,7 @@ from harness.runner.run import Progress as RunProgress
 from harness.store import TrialRecord, TrialStore
 
 # `--quick`: a smoke run of the whole pipeline in about a minute (not a measurement).
-QUICK_OBJECTS = 4
+QUICK_OBJECTS = 5
 QUICK_SCENES = 1
 
 
@@ -69,7 +69,7 @@ class Run:
     resume: bool = False
     """Continue the run in --out instead of refusing to touch it."""
     quick: bool = False
-    """Smoke run: 4 objects, 1 clutter scene."""
+    """Smoke run: 5 objects, 1 clutter scene."""
 
     def run(self) -> int:
         store_path = self.out / STORE_FILE
@@ -167,7 +167,7 @@ def _report(run_dirs: list[Path], out: Path) -> int:
         raise ConfigError(f"no trials recorded in {', '.join(map(str, run_dirs))}")
     paths = write_report(records, out)
     text = paths.report_md.read_text()
-    cut = text.find("\n## Per-object")
+    cut = text.find("\n## Per object")
     print(text if cut < 0 else text[:cut])
     print(
         f"report: {paths.report_md} (plots: {paths.rates_png.name}, {paths.causes_png.name})", file=sys.stderr
