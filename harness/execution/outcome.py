@@ -25,6 +25,9 @@ class Cause(str, Enum):
     """Held through the hold, lost during the shake."""
     WRONG_OBJECT = "wrong_object"
     """A different object than the targeted one was lifted."""
+    HARNESS_ERROR = "harness_error"
+    """The harness could not build or run the scene (e.g. a pile that never settles in the
+    workspace); recorded, with the message, so that the run goes on and the failure is visible."""
     POLICY_ERROR = "policy_error"
     """The policy raised or returned something that is not a valid grasp (NaN, wrong type)."""
     SIM_UNSTABLE = "sim_unstable"

@@ -81,7 +81,7 @@ class ObservationConfig:
     tsdf_voxel_m: float = 0.005
     cloud: bool = True
     cloud_voxel_m: float = 0.005
-    max_points: int = 4096
+    max_points: int = 20000
     crop_margin_m: float = 0.02
     segmentation: bool = True
     rgb: bool = False

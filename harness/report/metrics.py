@@ -31,7 +31,7 @@ from harness.store import TrialRecord
 
 NO_TARGET = "(no target)"
 """The per-object row for records that name no target (e.g. the policy proposed nothing)."""
-NOT_ATTEMPTS = frozenset({Cause.NO_GRASP})
+NOT_ATTEMPTS = frozenset({Cause.NO_GRASP, Cause.POLICY_ERROR, Cause.HARNESS_ERROR})
 """Causes that end a clutter scene without an executed grasp, so they are not attempts."""
 PERCENT = 100.0
 

@@ -34,6 +34,8 @@ CAUSE_COLOURS = {
     Cause.DROPPED: "#8c564b",
     Cause.WRONG_OBJECT: "#17becf",
     Cause.SIM_UNSTABLE: "#000000",
+    Cause.POLICY_ERROR: "#bcbd22",
+    Cause.HARNESS_ERROR: "#aec7e8",
 }
 """Fixed per cause so the same cause has the same colour in every report."""
 

@@ -20,7 +20,7 @@ from harness.execution.outcome import Cause, GraspOutcome
 from harness.protocols.task import VGN_MAX_CONSECUTIVE_FAILURES, SceneTask
 from harness.scene.clutter import packed_scene, pile_scene
 from harness.scene.isolated import isolated_scene
-from harness.scene.spec import SceneAsset, SceneSpec
+from harness.scene.spec import SceneAsset, SceneError, SceneSpec
 from harness.store import TrialRecord
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
@@ -36,9 +36,25 @@ class JobSettings:
     env: EnvConfig = field(default_factory=EnvConfig)
 
 
+# Clutter placements redrawn (same objects, continuing the scene's stream) before giving up.
+MAX_SCENE_DRAWS = 5
+
+
 def build_scene(task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig) -> SceneSpec:
-    """The task's scene, drawn from the task's own seed."""
+    """The task's scene, drawn from the task's own seed (deterministic, retries included)."""
     rng = task.rng()
+    errors: list[str] = []
+    for _ in range(MAX_SCENE_DRAWS):
+        try:
+            return _draw(task, assets, env, rng)
+        except SceneError as exc:
+            errors.append(str(exc))
+    raise SceneError(f"{task.scene_id}: no scene in {MAX_SCENE_DRAWS} draws: {errors[-1]}")
+
+
+def _draw(
+    task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig, rng: np.random.Generator
+) -> SceneSpec:
     chosen = [assets[name] for name in task.objects]
     if task.kind == "isolated":
         asset = chosen[0]
@@ -73,7 +89,37 @@ class JobRunner:
         return self._envs[key]
 
     def run(self, task: SceneTask) -> list[TrialRecord]:
-        """Every attempt of `task`, in order; the last record carries extra["scene_done"] = True."""
+        """Every attempt of `task`, in order; the last record carries extra["scene_done"] = True.
+
+        A failure of the harness itself (the scene cannot be built, the simulation code raises)
+        becomes one `harness_error` record with the message, so the run goes on.
+        """
+        try:
+            return self._run(task)
+        except Exception as exc:  # one broken scene must not end a run of hundreds
+            outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=f"{type(exc).__name__}: {exc}")
+            return [self._record(task, 0, None, outcome, time.time(), {}, scene_done=True)]
+
+    def _record(
+        self,
+        task: SceneTask,
+        attempt: int,
+        grasp: Grasp | None,
+        outcome: GraspOutcome,
+        started: float,
+        wall: dict[str, float],
+        *,
+        scene_done: bool,
+    ) -> TrialRecord:
+        return TrialRecord(
+            run_id=self.settings.run_id, protocol=task.protocol, policy=self.settings.policy,
+            object_set=self.settings.object_set, scene_id=task.scene_id, scene_index=task.index,
+            attempt=attempt, seed=task.seed, target=outcome.target, grasp=TrialRecord.grasp_array(grasp),
+            outcome=outcome, objects_presented=len(task.objects), started_at_s=started, wall_times_s=wall,
+            extra={"scene_done": scene_done},
+        )  # fmt: skip
+
+    def _run(self, task: SceneTask) -> list[TrialRecord]:
         env = self._env(task)
         scene = build_scene(task, self.assets, self.settings.env)
         obs, _ = env.reset(seed=task.seed, options={"scene": scene})
@@ -100,25 +146,8 @@ class JobRunner:
             stop = terminated or truncated
             if task.stop_rule == "vgn" and failures >= VGN_MAX_CONSECUTIVE_FAILURES:
                 stop = True
-            records.append(
-                TrialRecord(
-                    run_id=self.settings.run_id,
-                    protocol=task.protocol,
-                    policy=self.settings.policy,
-                    object_set=self.settings.object_set,
-                    scene_id=task.scene_id,
-                    scene_index=task.index,
-                    attempt=attempt,
-                    seed=task.seed,
-                    target=outcome.target,
-                    grasp=TrialRecord.grasp_array(grasp),
-                    outcome=outcome,
-                    objects_presented=len(task.objects),
-                    started_at_s=started,
-                    wall_times_s={"policy": planned - t0, "total": time.perf_counter() - t0},
-                    extra={"scene_done": stop},
-                )
-            )
+            wall = {"policy": planned - t0, "total": time.perf_counter() - t0}
+            records.append(self._record(task, attempt, grasp, outcome, started, wall, scene_done=stop))
             if stop:
                 break
         return records

@@ -26,7 +26,7 @@ def test_empty_file_is_one_line_exit_2_no_traceback(tmp_path: Path, cache: Path)
     bad.write_bytes(b"")
     env = {**os.environ, "GRASPBENCH_CACHE": str(cache)}
     proc = subprocess.run(
-        [sys.executable, "-m", "harness.cli.main", "assets", "import", str(bad), "--set", "x"],
+        [sys.executable, "-m", "harness.cli", "assets", "import", str(bad), "--set", "x"],
         capture_output=True,
         text=True,
         env=env,

@@ -1,0 +1,59 @@
+"""Time the main job: `graspbench run` with no arguments, from an empty run folder.
+
+Run:  python -m benchmarks.main_job [--workers 0]
+Writes benchmarks/results/main_job.json: the wall time, the machine, and the run's summary.
+The asset cache is used as it is (build it first with `graspbench assets list --set realworld`
+to time the trials alone; the asset build is measured by benchmarks/asset_build.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from benchmarks.machine import machine_info
+
+RESULTS = Path(__file__).parent / "results" / "main_job.json"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run"
+        start = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "harness.cli", "run", "--out", str(out)],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        wall = time.perf_counter() - start
+        if proc.returncode != 0:
+            sys.exit(f"graspbench run failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+        summary = json.loads((out / "summary.json").read_text())
+        table = proc.stdout
+    result = {
+        "command": "graspbench run",
+        "wall_s": round(wall, 1),
+        "machine": machine_info(),
+        "conditions": args.conditions or "not stated",
+        "printed": table,
+        "summary": summary,
+    }
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(result, indent=1))
+    print(f"graspbench run took {wall:.0f} s")
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
