@@ -27,7 +27,7 @@ from harness.errors import AssetError
 
 CACHE_ENV = "GRASPBENCH_CACHE"
 # Bump when pipeline code changes its output, so old entries are never reused.
-PIPELINE_VERSION = "3"
+PIPELINE_VERSION = "4"
 _VERSIONED_PACKAGES = ("coacd", "trimesh", "mujoco", "manifold3d", "libigl", "numpy")
 
 

@@ -37,8 +37,10 @@ class SimOptions:
     """Solver and world settings, SI units in the field names.
 
     Attributes:
-        timestep_s: physics step. 0.002 s; 0.005 s gives the same grasp outcomes at ~2.5x less
-            wall time (platform notes, section 3) and may be chosen per run.
+        timestep_s: physics step, 1 ms. At 2 ms a 0.5 kg cylinder crept 3.0 mm along the 2F-85's
+            pads through a wrist shake (the pads' contact cannot be stiffer than 2 timesteps); at
+            1 ms with the pads at solref 0.002 it moves under 1 mm (tests/execution). Coarser steps
+            may be chosen per run for speed.
         integrator: one of `INTEGRATORS`. implicitfast damps the stiff position actuators of the
             arm and gripper stably at a cost close to Euler.
         cone: friction cone, one of `CONES`. Elliptic: with impratio 10 a held mug slipped 0.6 mm
@@ -52,7 +54,7 @@ class SimOptions:
         gravity_m_s2: gravity vector, world frame, shape (3,).
     """
 
-    timestep_s: float = 0.002
+    timestep_s: float = 0.001
     integrator: str = "implicitfast"
     cone: str = "elliptic"
     impratio: float = 10.0

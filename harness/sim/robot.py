@@ -57,6 +57,9 @@ GRIPPER_CTRL_CLOSED = 255.0
 HOME_JOINTS_RAD = (-1.9678, -2.0367, 1.9891, -1.5233, -1.5708, -0.3970)
 HOME_TCP_FROM_BASE_M = (0.45, 0.0, 0.5)
 GRAVCOMP = 1.0
+# Pad contact time constant. Menagerie's 0.004 s lets a 0.5 kg cylinder creep 3 mm along the pads in
+# a wrist shake; 0.002 s (MuJoCo's floor of 2 timesteps at 1 ms) holds it to under 1 mm.
+PAD_SOLREF_TIMECONST_S = 0.002
 
 
 def load_menagerie(robot: str, entry: str) -> mujoco.MjSpec:
@@ -98,6 +101,8 @@ def gripper_spec() -> mujoco.MjSpec:
     )
     for body in spec.bodies:
         body.gravcomp = GRAVCOMP
+    for name in PAD_GEOMS:
+        spec.geom(name).solref = np.array([PAD_SOLREF_TIMECONST_S, 1.0])
     return spec
 
 

@@ -90,13 +90,6 @@ def test_half_kilo_cylinder_is_held_through_the_shake(shaken_cylinder: GraspOutc
     assert shaken_cylinder.shake_slip_m is not None
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="3.0 mm at dt 2 ms: the arm's wrist-1 swing moves the cylinder +-6 mm along the pads inside "
-    "the friction cone (T/N <= 0.36 < mu 0.6). Insensitive to friction, condim, forcerange, impratio and "
-    "noslip; it scales with contact softness: 1.9 mm at dt 1 ms, 0.85 mm with pad solref 0.002 there, "
-    "6.7 mm with solref 0.008. The Menagerie pads' solref 0.004 is MuJoCo's 2 dt floor at dt 2 ms.",
-)
 def test_half_kilo_cylinder_slips_under_2_mm_through_the_shake(shaken_cylinder: GraspOutcome) -> None:
     assert shaken_cylinder.shake_slip_m is not None
     assert shaken_cylinder.shake_slip_m < MAX_CYLINDER_SLIP_M

@@ -25,7 +25,7 @@ def _hinge_spec(options: SimOptions) -> mujoco.MjSpec:
 
 def test_defaults_reach_compiled_model() -> None:
     model = _hinge_spec(SimOptions()).compile()
-    assert model.opt.timestep == pytest.approx(0.002)
+    assert model.opt.timestep == pytest.approx(SimOptions().timestep_s) == pytest.approx(0.001)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     assert model.opt.impratio == pytest.approx(10.0)
