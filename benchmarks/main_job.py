@@ -1,7 +1,8 @@
 """Time the main job: `graspbench run` with no arguments, from an empty run folder.
 
 Run:  python -m benchmarks.main_job [--workers 0]
-Writes benchmarks/results/main_job.json: the wall time, the machine, and the run's summary.
+Writes benchmarks/results/main_job.json (the wall time, the machine, the run's summary) and copies
+the run's plots to docs/images/main_job_*.png for docs/protocols.md.
 The asset cache is used as it is (build it first with `graspbench assets list --set realworld`
 to time the trials alone; the asset build is measured by benchmarks/asset_build.py).
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -19,6 +21,7 @@ from pathlib import Path
 from benchmarks.machine import machine_info
 
 RESULTS = Path(__file__).parent / "results" / "main_job.json"
+DOC_IMAGES = Path(__file__).resolve().parents[1] / "docs" / "images"
 
 
 def main() -> None:
@@ -41,6 +44,8 @@ def main() -> None:
             sys.exit(f"graspbench run failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
         summary = json.loads((out / "summary.json").read_text())
         table = proc.stdout
+        for plot in ("rates.png", "causes.png"):
+            shutil.copy(out / plot, DOC_IMAGES / f"main_job_{plot}")
     result = {
         "command": "graspbench run",
         "wall_s": round(wall, 1),

@@ -10,7 +10,7 @@ from typing import Annotated
 import tyro
 
 from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, AssetsShow
-from harness.cli.run_cmd import Compare, Report, Run
+from harness.cli.run_cmd import Compare, Report, Run, View
 from harness.errors import GraspbenchError
 
 AssetsCommand = (
@@ -36,6 +36,7 @@ Command = (
     | Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[Report, tyro.conf.subcommand("report")]
     | Annotated[Compare, tyro.conf.subcommand("compare")]
+    | Annotated[View, tyro.conf.subcommand("view")]
 )
 
 

@@ -12,6 +12,7 @@ kept out of `info` (in `last_timings_s` instead).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from functools import partial
 from typing import Any, ClassVar, Protocol
@@ -75,6 +76,7 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         self.last_timings_s: dict[str, float] = {}
         self._targets = TargetFinder(self.assets_by_name, ROBOTIQ_2F85)
         self._ik: tuple[ArmConfig, ArmIK] | None = None
+        self._step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
         self._scene: SceneSpec | None = None
         self._model: mujoco.MjModel | None = None
         self._data: mujoco.MjData | None = None
@@ -171,6 +173,18 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
             raise ResetNeeded("call reset() before render()")
         return self._observer.render_rgb(self._data)
 
+    def set_step_observer(self, observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None) -> None:
+        """Have every grasp call `observer(model, data)` as it simulates (for recordings)."""
+        self._step_observer = observer
+        if self._executor is not None and hasattr(self._executor, "step_observer"):
+            self._executor.step_observer = observer  # type: ignore[attr-defined]
+
+    def sim_state(self) -> tuple[mujoco.MjModel, mujoco.MjData, SceneSpec]:
+        """The current compiled scene (read-only use: recordings, debugging)."""
+        if self._model is None or self._data is None:
+            raise ResetNeeded("call reset() first")
+        return self._model, self._data, self.scene
+
     def close(self) -> None:
         if self._observer is not None:
             self._observer.close()
@@ -205,6 +219,8 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         if self._observer is not None:
             self._observer.close()
         self._observer = Observer(model, cfg.observation, {n: self._ids[n] for n in instances}, scene.cell)
+        if self._step_observer is not None and hasattr(executor, "step_observer"):
+            executor.step_observer = self._step_observer  # type: ignore[attr-defined]
         self._scene, self._model, self._data, self._executor = scene, model, data, executor
 
     def _arm_ik(self, arm: ArmConfig) -> ArmIK:

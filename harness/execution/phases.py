@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -59,6 +59,10 @@ APPROACH_SETTLED_SPEED_M_S = 0.002
 APPROACH_TOLERANCE_M = 0.005
 # After the shake the servos return to the hold pose and the object comes to rest for this long.
 SHAKE_SETTLE_S = 0.3
+
+
+# Recordings sample the simulation every this many steps (20 ms at 1 ms steps).
+OBSERVER_EVERY_STEPS = 20
 
 
 @dataclass(frozen=True)
@@ -139,6 +143,9 @@ class GraspExecutor(ABC):
         self._right = [model.geom(g).id for g in pads if "right" in g.rsplit("/", 1)[-1]]
         check_box_geoms(model, [*self._left, *self._right])
         self._robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
+        self.step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
+        """Called after every `OBSERVER_EVERY_STEPS` physics steps (recordings); None: nothing."""
+        self._step_count = 0
 
     @abstractmethod
     def plan(self, grasp: Grasp) -> MotionPlan | str:
@@ -290,6 +297,10 @@ class GraspExecutor(ABC):
         mujoco.mj_step(self.model, self.data)
         if (reason := check_stable(self.model, self.data)) is not None:
             raise SimUnstable(reason)
+        if self.step_observer is not None:
+            self._step_count += 1
+            if self._step_count % OBSERVER_EVERY_STEPS == 0:
+                self.step_observer(self.model, self.data)
 
     def _held(self) -> set[str]:
         return bodies_between_pads(self.model, self.data, self._left, self._right, self._body_instance)

@@ -26,6 +26,7 @@ from harness.store import TrialRecord, TrialStore
 from policies.registry import get_policy
 
 STORE_FILE = "trials.sqlite"
+RECORDINGS_DIR = "recordings"
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,7 @@ class RunConfig:
         env: robot, observation, execution and physics settings.
         workers: worker processes (0: all cores).
         out_dir: where the store and reports go.
+        record: write a rerun recording of every scene under out_dir/recordings.
     """
 
     protocol: str = "paper"
@@ -51,6 +53,7 @@ class RunConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
     workers: int = 0
     out_dir: Path = Path("runs/paper")
+    record: bool = False
 
     def identity(self) -> dict[str, Any]:
         """What must match for a resume: everything that changes the trials (not workers, not paths)."""
@@ -100,7 +103,8 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
             rid = run_id(policy)
             store.create_run(rid, {**config.identity(), "policy": policy}, __version__)
             todo = pending_tasks(store, rid, tasks)
-            settings = JobSettings(rid, policy, config.object_set, env)
+            record_dir = config.out_dir / RECORDINGS_DIR if config.record else None
+            settings = JobSettings(rid, policy, config.object_set, env, record_dir)
             done_jobs = len(tasks) - len(todo)
             stats = _tally(store.records(rid))
             for records in _execute(settings, todo, workers):

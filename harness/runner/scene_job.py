@@ -11,6 +11,7 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -22,8 +23,10 @@ from harness.scene.clutter import packed_scene, pile_scene
 from harness.scene.isolated import isolated_scene
 from harness.scene.spec import SceneAsset, SceneError, SceneSpec
 from harness.store import TrialRecord
+from harness.viz.recording import SceneRecorder
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
+from policies.gripper import ROBOTIQ_2F85
 
 
 @dataclass(frozen=True)
@@ -34,6 +37,8 @@ class JobSettings:
     policy: str
     object_set: str
     env: EnvConfig = field(default_factory=EnvConfig)
+    record_dir: Path | None = None
+    """Write one rerun recording per scene under this folder (None: no recordings)."""
 
 
 # Clutter placements redrawn (same objects, continuing the scene's stream) before giving up.
@@ -122,7 +127,28 @@ class JobRunner:
     def _run(self, task: SceneTask) -> list[TrialRecord]:
         env = self._env(task)
         scene = build_scene(task, self.assets, self.settings.env)
+        recorder = None
+        if self.settings.record_dir is not None:
+            path = (
+                self.settings.record_dir
+                / self.settings.run_id.replace(":", "_")
+                / f"{task.scene_id.replace('/', '_')}.rrd"
+            )
+            recorder = SceneRecorder(path, f"{self.settings.run_id}/{task.scene_id}", ROBOTIQ_2F85)
+        env.set_step_observer(recorder.on_step if recorder else None)
+        try:
+            return self._attempts(task, env, scene, recorder)
+        finally:
+            env.set_step_observer(None)
+            if recorder is not None:
+                recorder.close()
+
+    def _attempts(
+        self, task: SceneTask, env: GraspEnv, scene: SceneSpec, recorder: SceneRecorder | None
+    ) -> list[TrialRecord]:
         obs, _ = env.reset(seed=task.seed, options={"scene": scene})
+        if recorder is not None:
+            recorder.log_scene(*env.sim_state(), self.assets)
         rng = np.random.default_rng([task.seed, 1])
         reset_policy(self.policy)
         records: list[TrialRecord] = []
@@ -130,8 +156,12 @@ class JobRunner:
         for attempt in range(task.max_attempts):
             started = time.time()
             t0 = time.perf_counter()
-            grasp, problem = self._plan(obs, rng)
+            grasp, problem, candidates = self._plan(obs, rng)
             planned = time.perf_counter()
+            if recorder is not None:
+                recorder.start_attempt(attempt, obs, candidates)
+                if grasp is not None:
+                    recorder.log_executed(grasp)
             if grasp is None:
                 # Nothing was executed, so the scene cannot change: the scene ends here (VGN does
                 # the same); the metrics do not count it as a clutter attempt.
@@ -142,6 +172,10 @@ class JobRunner:
             else:
                 obs, _, terminated, truncated, info = env.step(grasp.as_vector())
                 outcome = GraspOutcome.from_json(info["outcome"])
+            if recorder is not None:
+                recorder.log_outcome(attempt, outcome)
+                if grasp is not None and not (terminated or truncated):
+                    recorder.log_scene(*env.sim_state(), self.assets)
             failures = 0 if outcome.success else failures + 1
             stop = terminated or truncated
             if task.stop_rule == "vgn" and failures >= VGN_MAX_CONSECUTIVE_FAILURES:
@@ -154,21 +188,21 @@ class JobRunner:
 
     def _plan(
         self, obs: Mapping[str, np.ndarray], rng: np.random.Generator
-    ) -> tuple[Grasp | None, str | None]:
-        """The policy's best grasp, or (None, why) if it raised or returned garbage."""
+    ) -> tuple[Grasp | None, str | None, list[Grasp]]:
+        """(best grasp, None, candidates), or (None, why, []) if it raised or returned garbage."""
         try:
-            grasps = self.policy.plan(obs, rng)
+            grasps = list(self.policy.plan(obs, rng))
         except Exception as exc:  # a policy bug is a recorded trial outcome, not a crashed run
-            return None, f"policy raised {type(exc).__name__}: {exc}"
+            return None, f"policy raised {type(exc).__name__}: {exc}", []
         if not grasps:
-            return None, None
+            return None, None, []
         best = grasps[0]
         if not isinstance(best, Grasp):
-            return None, f"policy returned {type(best).__name__}, not a Grasp"
+            return None, f"policy returned {type(best).__name__}, not a Grasp", []
         values = [*best.translation, *best.rotation.ravel(), best.width_m, best.depth_m, best.score]
         if not all(math.isfinite(float(v)) for v in values):
-            return None, "policy returned a grasp with NaN or infinite values"
-        return best, None
+            return None, "policy returned a grasp with NaN or infinite values", []
+        return best, None, [g for g in grasps if isinstance(g, Grasp)]
 
     def close(self) -> None:
         for env in self._envs.values():

@@ -128,3 +128,20 @@ def test_resume_with_another_config_is_refused(tmp_path: Path) -> None:
     run(config)
     with pytest.raises(Exception, match=r"differ|config"):
         run(replace(config, seed=1))
+
+
+def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
+    config = replace(_config(tmp_path / "rec", 1), record=True)
+    run(config)
+    files = sorted((tmp_path / "rec" / "recordings").rglob("*.rrd"))
+    assert len(files) == 9 and all(f.stat().st_size > 0 for f in files)
+    rerun = Path(sys.executable).with_name("rerun")
+    proc = subprocess.run(
+        [str(rerun), "rrd", "verify", *map(str, files[:2])],
+        capture_output=True,
+        text=True,
+        check=False,
+        env={**os.environ, "RERUN_ANALYTICS": "0"},
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "verified without error" in proc.stdout + proc.stderr
