@@ -52,8 +52,8 @@ class Run:
     """Policy names or module:attr specs; the first is the baseline of the comparison."""
     seed: int = 0
     """Run seed; every scene's seed derives from it."""
-    repeats: int = 1
-    """Isolated placements per (object, pose): 10 gives 10x the paper's trials."""
+    trials: int = 1
+    """Isolated trials per (object, stable pose), each a new placement: 10 gives 10x the paper's 60."""
     scenes: int | None = None
     """Clutter scene count (default: the protocol's, 10 for the paper)."""
     objects: int | None = None
@@ -72,8 +72,9 @@ class Run:
     """Continue the run in --out instead of refusing to touch it."""
     quick: bool = False
     """Smoke run: 5 objects, 1 clutter scene."""
-    record: bool = False
-    """Write a rerun recording (.rrd) of every scene under RUN/recordings (see `graspbench view`)."""
+    record: bool = True
+    """Write a rerun recording (.rrd) of every scene under RUN/recordings (see `graspbench view`);
+    about 0.5 to 2 MB a scene, no measurable time (--no-record to skip)."""
 
     def run(self) -> int:
         store_path = self.out / STORE_FILE
@@ -96,7 +97,7 @@ class Run:
             object_set=self.set_name,
             policies=self.policies,
             seed=self.seed,
-            scale=ProtocolScale(repeats=self.repeats, scenes=scenes),
+            scale=ProtocolScale(repeats=self.trials, scenes=scenes),
             env=env,
             workers=self.workers,
             out_dir=self.out,

@@ -21,6 +21,7 @@ def test_quick_run_writes_store_and_report(tmp_path: Path, capsys: pytest.Captur
     assert set(summary["policies"]) == {"antipodal", "random"}
     for name in ("trials.sqlite", "report.md", "rates.png", "causes.png"):
         assert (out / name).stat().st_size > 0
+    assert len(list((out / "recordings").rglob("*.rrd"))) >= 2  # recorded by default
     # The same folder again without --resume is refused, with the fix named.
     assert main(["run", "--quick", "--out", str(out)]) == 2
     assert "--resume" in capsys.readouterr().err
