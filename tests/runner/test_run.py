@@ -24,9 +24,8 @@ SMALL_VIEW = ObservationConfig(mode="fused", intrinsics=CameraIntrinsics.from_fo
 
 
 def _assets() -> tuple:
-    sys.path.insert(0, str(HERE.parent / "env"))
     import trimesh  # noqa: PLC0415
-    from env_assets import tiny_asset  # noqa: PLC0415
+    from env_assets import tiny_asset  # noqa: PLC0415  # pyright: ignore[reportMissingImports]
 
     return tuple(
         tiny_asset(f"box_{i}", trimesh.creation.box((0.05, 0.05, 0.05 + 0.01 * i))) for i in range(3)
@@ -60,8 +59,10 @@ def _essence(records: tuple[TrialRecord, ...]) -> list[dict]:
 
 @pytest.fixture(autouse=True)
 def _policy_path(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.syspath_prepend(str(HERE))
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+    for folder in (HERE, HERE.parent / "env"):  # the test policies and the tiny env assets
+        monkeypatch.syspath_prepend(str(folder))
+    paths = [str(HERE), str(HERE.parent / "env"), os.environ.get("PYTHONPATH", "")]
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(paths))
 
 
 @pytest.mark.slow
