@@ -75,6 +75,8 @@ class Run:
     record: bool = True
     """Write a rerun recording (.rrd) of every scene under RUN/recordings (see `graspbench view`);
     about 0.5 to 2 MB a scene, no measurable time (--no-record to skip)."""
+    recording_layout: Literal["scene", "run"] = "scene"
+    """"scene": one .rrd per scene; "run": also one merged .rrd per policy (recordings/POLICY.rrd)."""
 
     def run(self) -> int:
         store_path = self.out / STORE_FILE
@@ -102,6 +104,7 @@ class Run:
             workers=self.workers,
             out_dir=self.out,
             record=self.record,
+            recording_layout=self.recording_layout,
         )
         start = time.perf_counter()
         with Progress(

@@ -10,12 +10,14 @@ ignores identical duplicates and refuses different ones), so nothing is lost or 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from harness import __version__
 from harness.env.config import EnvConfig, load_assets
@@ -43,6 +45,8 @@ class RunConfig:
         workers: worker processes (0: all cores).
         out_dir: where the store and reports go.
         record: write a rerun recording of every scene under out_dir/recordings.
+        recording_layout: "scene" keeps one .rrd per scene (what workers write); "run" also merges
+            each policy's scenes into recordings/<policy>.rrd once the policy's jobs are done.
     """
 
     protocol: str = "paper"
@@ -54,6 +58,7 @@ class RunConfig:
     workers: int = 0
     out_dir: Path = Path("runs/paper")
     record: bool = False
+    recording_layout: Literal["scene", "run"] = "scene"
 
     def identity(self) -> dict[str, Any]:
         """What must match for a resume: everything that changes the trials (not workers, not paths)."""
@@ -114,7 +119,26 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
                 stats = (stats[0] + len(records), stats[1] + sum(r.success for r in records))
                 if on_progress is not None:
                     on_progress(Progress(policy, done_jobs, len(tasks), stats[0], stats[1]))
+            if record_dir is not None and config.recording_layout == "run":
+                merge_recordings(
+                    record_dir / rid.replace(":", "_"), record_dir / f"{rid.replace(':', '_')}.rrd"
+                )
     return path
+
+
+def merge_recordings(scene_dir: Path, out: Path) -> Path:
+    """Merge a policy's per-scene .rrd files into one with `rerun rrd merge` (rerun's own CLI)."""
+    files = sorted(scene_dir.glob("*.rrd"))
+    if not files:
+        raise FileNotFoundError(f"no recordings in {scene_dir} to merge")
+    with out.open("wb") as fh:
+        subprocess.run(
+            [sys.executable, "-m", "rerun", "rrd", "merge", *map(str, files)],
+            stdout=fh,
+            stderr=subprocess.PIPE,
+            check=True,
+        )
+    return out
 
 
 def _tally(records: Sequence[TrialRecord]) -> tuple[int, int]:

@@ -132,10 +132,12 @@ def test_resume_with_another_config_is_refused(tmp_path: Path) -> None:
 
 
 def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
-    config = replace(_config(tmp_path / "rec", 1), record=True)
+    config = replace(_config(tmp_path / "rec", 1), record=True, recording_layout="run")
     run(config)
-    files = sorted((tmp_path / "rec" / "recordings").rglob("*.rrd"))
+    merged = tmp_path / "rec" / "recordings" / "runner_policies_TopDown.rrd"
+    files = sorted((tmp_path / "rec" / "recordings").rglob("*/*.rrd"))
     assert len(files) == 9 and all(f.stat().st_size > 0 for f in files)
+    files = [merged, *files]
     rerun = Path(sys.executable).with_name("rerun")
     proc = subprocess.run(
         [str(rerun), "rrd", "verify", *map(str, files[:2])],
