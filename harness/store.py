@@ -16,7 +16,7 @@ import json
 import math
 import os
 import sqlite3
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -218,6 +218,27 @@ def canonical_json(value: Any) -> str:
     return json.dumps(value, sort_keys=True, separators=(",", ":"))
 
 
+MAX_DIFFS_SHOWN = 6
+"""Differences a config-mismatch message lists before it counts the rest."""
+MAX_VALUE_CHARS = 60
+
+
+def _at(value: Any, path: str) -> Any:
+    """The value at a dotted path of `_differences` ("<missing>" where a key is absent)."""
+    if path == "<root>":
+        return value
+    for key in path.split("."):
+        if not isinstance(value, dict) or key not in value:
+            return "<missing>"
+        value = value[key]
+    return value
+
+
+def _short(value: Any) -> str:
+    text = canonical_json(value)
+    return text if len(text) <= MAX_VALUE_CHARS else text[: MAX_VALUE_CHARS - 3] + "..."
+
+
 def _differences(old: Any, new: Any, prefix: str = "") -> list[str]:
     """Dotted paths where two JSON values differ, for an error message a person can act on."""
     if isinstance(old, dict) and isinstance(new, dict):
@@ -334,10 +355,16 @@ class TrialStore:
             return False
         stored, stored_code = row
         if stored != wanted:
-            keys = ", ".join(_differences(json.loads(stored), json.loads(wanted)))
+            old, new = json.loads(stored), json.loads(wanted)
+            paths = _differences(old, new)
+            shown = "; ".join(
+                f"{p}: {_short(_at(old, p))} -> {_short(_at(new, p))}" for p in paths[:MAX_DIFFS_SHOWN]
+            )
+            more = f" (+{len(paths) - MAX_DIFFS_SHOWN} more)" if len(paths) > MAX_DIFFS_SHOWN else ""
             raise RunConfigMismatch(
-                f"{self.path}: run {run_id!r} exists with config {stored} but resuming asked for "
-                f"{wanted} (differs at: {keys}). Fix: use a new run id, or resume with the stored config"
+                f"{self.path}: run {run_id!r} was made with another configuration; it differs at "
+                f"{shown}{more}. Fix: resume with the stored settings and installed versions "
+                "(constraints.txt), or start a new run with another --out"
             )
         if stored_code != code_version and not allow_code_change:
             raise RunConfigMismatch(
@@ -358,20 +385,7 @@ class TrialStore:
         text = json.dumps(record.to_json(), sort_keys=True)
         db = self._conn()
         try:
-            db.execute(
-                "INSERT INTO trials (run_id, scene_id, attempt, scene_index, policy, protocol, cause, record)"
-                " VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                (
-                    record.run_id,
-                    record.scene_id,
-                    record.attempt,
-                    record.scene_index,
-                    record.policy,
-                    record.protocol,
-                    record.outcome.cause.value,
-                    text,
-                ),
-            )
+            self._insert(record, text)
         except sqlite3.IntegrityError:
             if not self.has_run(record.run_id):
                 raise UnknownRunError(
@@ -389,6 +403,47 @@ class TrialStore:
                 f"{record.scene_id!r} attempt {record.attempt}. Fix: skip keys in done_keys() when resuming"
             ) from None
         return True
+
+    def replace_scene(self, run_id: str, scene_id: str, records: Sequence[TrialRecord]) -> None:
+        """Make `records` the scene's records, in one transaction: what an earlier, interrupted or
+        retried run of the scene left is dropped, so a scene is never half old and half new."""
+        for record in records:
+            if (record.run_id, record.scene_id) != (run_id, scene_id):
+                raise StoreError(
+                    f"{self.path}: replace_scene({run_id!r}, {scene_id!r}) got a record of "
+                    f"({record.run_id!r}, {record.scene_id!r}). Fix: pass only that scene's records"
+                )
+        if not self.has_run(run_id):
+            raise UnknownRunError(
+                f"{self.path}: records for run {run_id!r}, which does not exist. "
+                "Fix: create_run before adding its trials"
+            )
+        db = self._conn()
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            db.execute("DELETE FROM trials WHERE run_id = ? AND scene_id = ?", (run_id, scene_id))
+            for record in records:
+                self._insert(record)
+            db.execute("COMMIT")
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
+
+    def _insert(self, record: TrialRecord, text: str | None = None) -> None:
+        self._conn().execute(
+            "INSERT INTO trials (run_id, scene_id, attempt, scene_index, policy, protocol, cause, record)"
+            " VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+            (
+                record.run_id,
+                record.scene_id,
+                record.attempt,
+                record.scene_index,
+                record.policy,
+                record.protocol,
+                record.outcome.cause.value,
+                text if text is not None else json.dumps(record.to_json(), sort_keys=True),
+            ),
+        )
 
     def done_keys(self, run_id: str) -> frozenset[TrialKey]:
         rows = self._rows("SELECT scene_id, attempt FROM trials WHERE run_id = ?", run_id)

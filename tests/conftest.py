@@ -8,14 +8,18 @@ from pathlib import Path
 import pytest
 import trimesh
 
+from harness.headless import configure_gl
+
 SHARED_OBJECTS = Path(__file__).resolve().parents[1].parent / "shared" / "objects"
 
 
 def pytest_configure(config: pytest.Config) -> None:
     # Tests build real assets; reuse them across runs unless the caller chose a cache.
-    if "GRASPBENCH_CACHE" not in os.environ and config.cache is not None:
+    if "GRASPBENCH_CACHE" not in os.environ and getattr(config, "cache", None) is not None:
         os.environ["GRASPBENCH_CACHE"] = str(config.cache.mkdir("graspbench-assets"))
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    # The harness's own choice (the user's MUJOCO_GL, else EGL or OSMesa without a display), made
+    # before any test imports mujoco, exactly as the CLI makes it.
+    configure_gl()
 
 
 @pytest.fixture

@@ -172,8 +172,7 @@ def test_resume_with_other_config_names_both(tmp_path: Path) -> None:
         with pytest.raises(RunConfigMismatch) as info:
             store.create_run("run", other, "v1")
         message = str(info.value)
-        assert '"noise":"dex"' in message and '"noise":"none"' in message
-        assert "camera.noise" in message
+        assert 'camera.noise: "dex" -> "none"' in message  # stored -> asked for
         with pytest.raises(RunConfigMismatch, match=r"code 'v1'.*'v2'"):
             store.create_run("run", CONFIG, "v2")
         assert store.create_run("run", CONFIG, "v2", allow_code_change=True) is True

@@ -29,7 +29,11 @@ class PipelineConfig:
             CoACD's own defaults (150, 3, 20) took 95 s on the YCB mug scan (55 hulls) on 2 cores;
             this lighter search took 15 s (112 hulls) at the same threshold with the same hull
             inflation (1.47 vs 1.44), so it is the default; raise them for fewer hulls.
-        coacd_time_budget_s: wall-clock limit of one CoACD run; past it the run is redone coarser.
+        coacd_time_budget_s: expected upper bound of one CoACD run; a slower run is flagged in the
+            build report (`coacd_over_budget`), never redone differently: objects must not depend on
+            how fast the machine that built them is.
+        coacd_time_limit_s: a run past this is stopped and the import fails, naming a coarser
+            per-object threshold to set (which the import then records).
         max_faces: meshes with more faces are decimated before decomposition.
         simplify_tolerance_m: largest allowed surface deviation of the decimated mesh (two-sided,
             sampled Hausdorff). 1 mm is below the 2F-85 pad's compliance and the depth camera's noise.
@@ -49,6 +53,7 @@ class PipelineConfig:
     coacd_mcts_max_depth: int = 1
     coacd_mcts_nodes: int = 5
     coacd_time_budget_s: float = 25.0
+    coacd_time_limit_s: float = 1800.0
     max_faces: int = 4000
     simplify_tolerance_m: float = 0.001
     min_hull_volume_m3: float = 1e-9
@@ -73,6 +78,14 @@ class PipelineConfig:
     def to_json(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    def key_json(self) -> dict[str, Any]:
+        """The settings that decide the built object (the cache key's part): not the time limits."""
+        return {k: v for k, v in self.to_json().items() if k not in TIMING_FIELDS}
+
+
+TIMING_FIELDS = frozenset({"coacd_time_budget_s", "coacd_time_limit_s"})
+"""PipelineConfig fields that only bound or flag build time; they never change an object."""
+
 
 @dataclass(frozen=True)
 class ObjectOptions:
@@ -83,8 +96,8 @@ class ObjectOptions:
         density_kg_m3: bulk density; ignored when mass_kg is given.
         mass_kg: total mass; the density is then derived from it.
         friction: sliding friction coefficient of the object's surface.
-        coacd_threshold: this object's CoACD threshold, overriding the pipeline's. Imports record
-            it when the time budget forced a coarser one, so a rebuild repeats the same choice.
+        coacd_threshold: this object's CoACD threshold, overriding the pipeline's; recorded in
+            the import's manifest, so every rebuild, on any machine, uses the same one.
     """
 
     scale: ScaleMode = 1.0

@@ -13,9 +13,6 @@ from harness.assets.coacd_worker import run_coacd_bounded
 from harness.assets.config import PipelineConfig
 from harness.errors import AssetError
 
-# Thresholds tried, in order, after a run at the configured one runs out of time.
-RETRY_THRESHOLDS = (0.08, 0.12, 0.2)
-
 Hull = tuple[np.ndarray, np.ndarray]
 """One convex part: vertices (n, 3) float64 in metres, faces (m, 3) int64."""
 
@@ -23,7 +20,7 @@ Hull = tuple[np.ndarray, np.ndarray]
 @dataclass(frozen=True)
 class DecompositionReport:
     threshold: float
-    """The CoACD threshold whose result was used."""
+    """The CoACD threshold used (always the configured one: nothing depends on machine speed)."""
     attempts: int
     hull_count: int
     dropped_hulls: int
@@ -32,6 +29,8 @@ class DecompositionReport:
     """Sum of hull volumes over the mesh volume: how much fatter the collision shape is."""
     seconds: float
     fallback_convex_hull: bool
+    over_budget: bool = False
+    """CoACD took longer than `coacd_time_budget_s` (a warning: the result is used as it is)."""
 
 
 def decompose(
@@ -39,34 +38,34 @@ def decompose(
 ) -> tuple[list[Hull], DecompositionReport]:
     """Split a watertight mesh into convex hulls with CoACD (seeded, logs silenced).
 
-    Each CoACD run gets `config.coacd_time_budget_s` in a child process. Bumpy scans (a climbing
-    hold: 570 raw parts at 0.05, then minutes of merging) can exceed it; the run is then redone
-    at the next coarser threshold of RETRY_THRESHOLDS, and the threshold used is reported.
+    The result depends only on the mesh and the settings, never on how fast this machine is: a
+    run slower than `config.coacd_time_budget_s` is used as it is and flagged `over_budget`; only
+    a run past `config.coacd_time_limit_s` (a hung or runaway decomposition) stops the import,
+    with an AssetError naming a coarser threshold to set for this object.
     Parts that are too small or too flat are dropped: MuJoCo fails to compile coplanar hulls and
-    refuses moving bodies with a near-zero inertia. If every part is dropped, or every attempt
-    ran out of time, the mesh's own convex hull is used (a stated fallback, in the report).
+    refuses moving bodies with a near-zero inertia. If every part is dropped, the mesh's own
+    convex hull is used (a stated fallback, in the report).
     """
     start = time.perf_counter()
     vertices = np.ascontiguousarray(mesh.vertices, np.float64)
     faces = np.ascontiguousarray(mesh.faces, np.int32)
-    parts: list[Hull] | None = None
     threshold = config.coacd_threshold
-    attempts = 0
-    for threshold in _thresholds(config):
-        attempts += 1
-        try:
-            parts = run_coacd_bounded(
-                vertices, faces, _coacd_kwargs(config, threshold), config.coacd_time_budget_s
-            )
-        except RuntimeError as exc:
-            raise AssetError(
-                source, f"CoACD failed ({exc})", "repair the mesh or pass another --coacd-threshold"
-            ) from None
-        if parts is not None:
-            break
+    try:
+        parts = run_coacd_bounded(
+            vertices, faces, _coacd_kwargs(config, threshold), config.coacd_time_limit_s
+        )
+    except RuntimeError as exc:
+        raise AssetError(
+            source, f"CoACD failed ({exc})", "repair the mesh or pass another --coacd-threshold"
+        ) from None
     seconds = time.perf_counter() - start
     if parts is None:
-        parts = []
+        raise AssetError(
+            source,
+            f"CoACD did not finish within {config.coacd_time_limit_s:.0f} s at threshold {threshold}",
+            f"import this object with a coarser --coacd-threshold (e.g. {min(1.0, 2 * threshold):.2f}), "
+            "which is recorded so every rebuild uses it",
+        )
     hulls: list[Hull] = []
     volume = 0.0
     for part_vertices, part_faces in parts:
@@ -83,19 +82,15 @@ def decompose(
         volume = float(hull.volume)
     return hulls, DecompositionReport(
         threshold=threshold,
-        attempts=attempts,
+        attempts=1,
         hull_count=len(hulls),
         dropped_hulls=dropped,
         hull_volume_m3=volume,
         inflation=volume / float(mesh.volume),
         seconds=seconds,
         fallback_convex_hull=fallback,
+        over_budget=seconds > config.coacd_time_budget_s,
     )
-
-
-def _thresholds(config: PipelineConfig) -> list[float]:
-    """The configured threshold, then coarser ones to retry with when a run is out of time."""
-    return [config.coacd_threshold, *(t for t in RETRY_THRESHOLDS if t > config.coacd_threshold)]
 
 
 def _coacd_kwargs(config: PipelineConfig, threshold: float) -> dict[str, Any]:

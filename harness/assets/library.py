@@ -13,7 +13,7 @@ import re
 import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -22,7 +22,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.load import MESH_SUFFIXES
-from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, asset_key, build_asset
+from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, build_asset
 from harness.assets.procedural.sets import GENERATOR_VERSION, SET_NAMES, procedural_set
 from harness.errors import AssetError, ConfigError
 
@@ -108,7 +108,11 @@ def record_import(
     cache: AssetCache,
     config: PipelineConfig,
 ) -> Path:
-    """Add (or replace, by name) objects in an imported set's manifest, atomically."""
+    """Add (or replace, by name) objects in an imported set's manifest, atomically.
+
+    Each object records its options and the pipeline settings it was built with, so a rebuild on
+    any machine makes the same object (nothing in a build depends on the machine's speed).
+    """
     check_import_set_name(set_name)
     folder = sets_dir(cache)
     folder.mkdir(parents=True, exist_ok=True)
@@ -118,18 +122,11 @@ def record_import(
         objects = {o["name"]: o for o in json.loads(path.read_text())["objects"]}
     for entry, asset in entries:
         assert isinstance(entry.source, FileSource)
-        options = entry.options
-        if asset.report.coacd_threshold != (options.coacd_threshold or config.coacd_threshold):
-            # The time budget chose a coarser threshold: record it, and file the asset under the
-            # key of the recorded options, so that rebuilding the set repeats exactly this choice.
-            options = replace(options, coacd_threshold=asset.report.coacd_threshold)
-            key = asset_key(entry.source, options, config)
-            cache.store(key, asset)
-            asset = replace(asset, key=key)
         objects[entry.name] = {
             "name": entry.name,
             "path": str(entry.source.path.resolve()),
-            "options": options.to_json(),
+            "options": entry.options.to_json(),
+            "pipeline": config.key_json(),
             "key": asset.key,
         }
     manifest = {

@@ -94,7 +94,7 @@ class ProceduralSource:
 
 
 def asset_key(source: MeshSource, options: ObjectOptions, config: PipelineConfig) -> str:
-    return cache_key(source.digest(), {"pipeline": config.to_json(), "options": options.to_json()})
+    return cache_key(source.digest(), {"pipeline": config.key_json(), "options": options.to_json()})
 
 
 def build_asset(
@@ -158,7 +158,7 @@ def process_mesh(source: MeshSource, key: str, options: ObjectOptions, config: P
             ("filled_holes", repair.filled_holes),
             ("remeshed", repair.remeshed),
             ("simplified", simplify.simplified),
-            ("coarser_coacd_threshold", decomposition.threshold != config.coacd_threshold),
+            ("coacd_over_budget", decomposition.over_budget),
             ("convex_hull_fallback", decomposition.fallback_convex_hull),
         )
         if done

@@ -6,30 +6,22 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
 import tyro
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 
-from harness.env.config import EnvConfig, load_assets
+from harness.cli.progress import progress_display
+from harness.env.config import EnvConfig
 from harness.errors import ConfigError
 from harness.perception.observation import ObservationConfig
 from harness.protocols.protocols import PROTOCOLS, ProtocolScale
 from harness.report.summary import write_report
 from harness.runner.run import RECORDINGS_DIR, STORE_FILE, RunConfig, run
-from harness.runner.run import Progress as RunProgress
 from harness.store import TrialRecord, TrialStore
+from harness.versions import version_differences
 
 # `--quick`: a smoke run of the whole pipeline in about a minute (not a measurement).
 QUICK_OBJECTS = 5
@@ -92,12 +84,11 @@ class Run:
             robot=self.robot,
             observation=ObservationConfig(mode=self.observation, noise=self.noise),
         )
-        if objects is not None:
-            env = replace(env, assets=load_assets(env)[:objects])
         config = RunConfig(
             protocol=self.protocol,
             object_set=self.set_name,
             policies=self.policies,
+            max_objects=objects,
             seed=self.seed,
             scale=ProtocolScale(repeats=self.trials, scenes=scenes),
             env=env,
@@ -107,25 +98,14 @@ class Run:
             recording_layout=self.recording_layout,
         )
         start = time.perf_counter()
-        with Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            TimeRemainingColumn(),
-            TextColumn("{task.fields[sr]}"),
-            console=console,
-        ) as bar:
-            tasks: dict[str, TaskID] = {}
-
-            def show(p: RunProgress) -> None:
-                if p.policy not in tasks:
-                    tasks[p.policy] = bar.add_task(p.policy, total=p.total_jobs, sr="")
-                sr = f"SR {p.successes}/{p.attempts}" if p.attempts else ""
-                bar.update(tasks[p.policy], completed=p.done_jobs, sr=sr)
-
+        print(
+            f"graspbench run: {self.protocol} on {self.set_name} for {', '.join(self.policies)}, seed "
+            f"{self.seed}, {self.robot} robot, GL {os.environ.get('MUJOCO_GL', 'default')}, into {self.out}",
+            flush=True,
+        )
+        with progress_display(console) as show:
             run(config, on_progress=show)
-        console.print(f"ran in {time.perf_counter() - start:.0f} s; trials in {store_path}")
+        print(f"ran in {time.perf_counter() - start:.0f} s; trials in {store_path}", flush=True)
         return _report([self.out], self.out)
 
 
@@ -183,6 +163,7 @@ class View:
 
 def _records(run_dirs: list[Path]) -> dict[str, list[TrialRecord]]:
     out: dict[str, list[TrialRecord]] = {}
+    versions: dict[str, dict[str, str]] = {}
     for folder in run_dirs:
         path = folder / STORE_FILE
         if not path.is_file():
@@ -193,7 +174,23 @@ def _records(run_dirs: list[Path]) -> dict[str, list[TrialRecord]]:
             for rid in store.run_ids():
                 name = rid if rid not in out else f"{rid} ({folder.name})"
                 out[name] = list(store.records(rid))
+                versions[name] = store.run_info(rid).config.get("versions", {})
+    _warn_on_version_mix(versions)
     return {k: v for k, v in out.items() if v}
+
+
+def _warn_on_version_mix(versions: dict[str, dict[str, str]]) -> None:
+    """Say so when the runs compared were made with different outcome-deciding versions."""
+    names = list(versions)
+    for name in names[1:]:
+        diffs = version_differences(versions[names[0]], versions[name])
+        if diffs:
+            print(
+                f"graspbench: warning: {names[0]!r} and {name!r} were made with different versions "
+                f"({'; '.join(diffs)}): differences between them may come from the installs, not the "
+                "policies. Rerun both with the pinned versions (constraints.txt) to compare them fairly",
+                file=sys.stderr,
+            )
 
 
 def _report(run_dirs: list[Path], out: Path) -> int:

@@ -29,6 +29,7 @@ from harness.execution.executor import ArmExecutor
 from harness.execution.ik import ArmIK
 from harness.execution.outcome import Cause, GraspOutcome
 from harness.perception.observation import Observer, observation_space, prepare_spec
+from harness.protocols.stop_rules import NOTHING_EXECUTED
 from harness.scene.build import build_mjspec, robot_handles, set_scene_state
 from harness.scene.clutter import packed_scene, pile_scene
 from harness.scene.isolated import isolated_scene
@@ -39,6 +40,8 @@ from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
 
 Observation = dict[str, Any]  # str -> np.ndarray, as spaces.Dict types it
+UNTOUCHED = NOTHING_EXECUTED | {Cause.INVALID_ACTION}
+"""Attempt causes in which the robot never moved, so the scene needs no resettling."""
 _SEED_BOUND = 2**63
 
 
@@ -133,17 +136,38 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         return obs, self._info()
 
     def step(self, action: np.ndarray) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
-        """One grasp attempt; an action that encodes no grasp is the attempt `no_grasp`, never an error."""
-        if self._done:
-            raise ResetNeeded("the episode ended; call reset()")
-        assert self._executor is not None and self._model is not None and self._data is not None
+        """One grasp attempt; an action that encodes no grasp is the attempt `invalid_action`
+        (it spends the attempt, never raises)."""
+        self._check_running()
+        assert self._model is not None and self._data is not None and self._executor is not None
         start = time.perf_counter()
         grasp = decode_action(action, self._action_box)
         if isinstance(grasp, str):
-            outcome = GraspOutcome(Cause.NO_GRASP, detail=grasp)
+            outcome = GraspOutcome(Cause.INVALID_ACTION, detail=grasp)
         else:
             target = self._targets.nearest(self._model, self._data, self.scene, grasp)
             outcome = self._executor.execute(grasp, target)
+        return self._finish_attempt(outcome, start)
+
+    def pass_attempt(self, outcome: GraspOutcome) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
+        """An attempt in which nothing reached the robot (`outcome.cause` is no_grasp or
+        policy_error): it spends one attempt of the budget, the scene is unchanged, and the next
+        observation is a new one (new camera noise), as a real cell would capture again."""
+        self._check_running()
+        if outcome.cause not in NOTHING_EXECUTED:
+            raise ConfigError(
+                f"pass_attempt takes a {sorted(c.value for c in NOTHING_EXECUTED)} outcome, "
+                f"got {outcome.cause.value!r}; execute grasps with step()"
+            )
+        return self._finish_attempt(outcome, time.perf_counter())
+
+    def _check_running(self) -> None:
+        if self._done:
+            raise ResetNeeded("the episode ended; call reset()")
+
+    def _finish_attempt(
+        self, outcome: GraspOutcome, start: float
+    ) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         executed = time.perf_counter()
         self._attempts += 1
         terminated, truncated, extra = self._after_attempt(outcome)
@@ -307,7 +331,7 @@ class ClutterGraspEnv(GraspEnv):
         if outcome.cause is Cause.SIM_UNSTABLE:
             report["restored"] = True
             self._load(before)
-        elif outcome.cause is not Cause.NO_GRASP:  # no_grasp never touched the scene
+        elif outcome.cause not in UNTOUCHED:  # nothing was executed: the scene is as it was
             model, data = self._model, self._data
             assert model is not None and data is not None
             remove = outcome.held if outcome.success else None

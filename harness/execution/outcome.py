@@ -12,7 +12,9 @@ class Cause(str, Enum):
 
     SUCCESS = "success"
     NO_GRASP = "no_grasp"
-    """The policy proposed nothing (or only invalid grasps)."""
+    """The policy proposed nothing."""
+    INVALID_ACTION = "invalid_action"
+    """An env action that encodes no grasp (outside the action space, NaN, degenerate axes)."""
     UNREACHABLE = "unreachable"
     """IK found no arm configuration for the pre-grasp or the grasp pose."""
     APPROACH_COLLISION = "approach_collision"

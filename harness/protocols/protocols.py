@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.errors import ConfigError
-from harness.protocols.task import SceneKind, SceneTask, StopRule, scene_seeds
+from harness.protocols.stop_rules import StopRuleName
+from harness.protocols.task import SceneKind, SceneTask, scene_seeds
 
 # The paper: each object in 3 poses, one attempt each (20 objects: 60 trials).
 ISOLATED_POSES_PER_OBJECT = 3
@@ -66,7 +67,7 @@ def _clutter(
     count: int,
     per_scene: int,
     max_attempts: int,
-    stop_rule: StopRule,
+    stop_rule: StopRuleName,
 ) -> list[SceneTask]:
     if len(objects) < per_scene:
         raise ConfigError(f"{protocol} needs at least {per_scene} objects in the set, got {len(objects)}")
@@ -131,12 +132,15 @@ PROTOCOLS: dict[str, Callable[[Sequence[str], int, ProtocolScale], list[SceneTas
 }
 
 
+def check_protocol(name: str) -> None:
+    """ConfigError listing the protocols unless `name` is one (before any object is built)."""
+    if name not in PROTOCOLS:
+        raise ConfigError(f"unknown protocol {name!r}; available: {', '.join(PROTOCOLS)}")
+
+
 def protocol_tasks(
     name: str, objects: Sequence[str], seed: int, scale: ProtocolScale = ProtocolScale()
 ) -> list[SceneTask]:
     """The scene list of protocol `name`; ConfigError listing the protocols if unknown."""
-    try:
-        build = PROTOCOLS[name]
-    except KeyError:
-        raise ConfigError(f"unknown protocol {name!r}; available: {', '.join(PROTOCOLS)}") from None
-    return build(objects, seed, scale)
+    check_protocol(name)
+    return PROTOCOLS[name](objects, seed, scale)

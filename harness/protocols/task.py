@@ -11,12 +11,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-SceneKind = Literal["isolated", "pile", "packed"]
-StopRule = Literal["budget", "vgn"]
-"""budget: attempt until the scene is cleared or the budget is spent (the paper's rule).
-vgn: also stop after 2 consecutive failures or when the policy proposes nothing (VGN/GIGA's rule)."""
+from harness.protocols.stop_rules import StopRuleName
 
-VGN_MAX_CONSECUTIVE_FAILURES = 2
+SceneKind = Literal["isolated", "pile", "packed"]
 
 
 @dataclass(frozen=True)
@@ -32,7 +29,7 @@ class SceneTask:
         pose_index: for isolated scenes, which stable pose (taken modulo the object's pose count).
         seed: seeds the scene's placement and everything random in its attempts.
         max_attempts: attempt budget for the scene.
-        stop_rule: when a scene ends before its budget.
+        stop_rule: when a scene ends before its budget (harness.protocols.stop_rules).
     """
 
     protocol: str
@@ -43,7 +40,7 @@ class SceneTask:
     pose_index: int
     seed: int
     max_attempts: int
-    stop_rule: StopRule = "budget"
+    stop_rule: StopRuleName = "budget"
 
     def rng(self) -> np.random.Generator:
         """The scene's own generator: independent of worker count and of the other scenes."""

@@ -5,9 +5,10 @@ Definitions follow the paper's real-world table and VGN/GIGA's code (see
 
 * isolated SR = successes / trials; every record is a trial (the paper: 35/60, 20 objects x 3 poses),
   so a trial where the policy proposed nothing counts as a failure.
-* cluttered SR = successes / attempts, where an attempt is an executed grasp: `no_grasp` records end
-  a scene but are not attempts, as in VGN (no grasp returned -> the round stops, nothing is logged)
-  and as the paper's "operations" (43/89).
+* cluttered SR = successes / attempts (the paper's "operations", 43/89). Which records are attempts is
+  the protocol's stop rule's call (harness.protocols.stop_rules, named in each record): under the
+  paper's `budget` rule a `no_grasp` is a failed operation; under `vgn` it ends the round and is not
+  an attempt (VGN: no grasp returned -> the round stops, nothing is logged).
 * SCR = objects removed / objects presented, pooled over scenes (a ratio of sums, the paper's 43/50
   and VGN's DR). An object counts as removed only by a successful grasp of it; a wrong-object lift is
   a failure whatever the protocol then does with the lifted object, so removed = successes.
@@ -27,12 +28,11 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from harness.execution.outcome import Cause
+from harness.protocols.stop_rules import NOTHING_EXECUTED, VGN, stop_rule
 from harness.store import TrialRecord
 
 NO_TARGET = "(no target)"
 """The per-object row for records that name no target (e.g. the policy proposed nothing)."""
-NOT_ATTEMPTS = frozenset({Cause.NO_GRASP, Cause.POLICY_ERROR, Cause.HARNESS_ERROR})
-"""Causes that end a clutter scene without an executed grasp, so they are not attempts."""
 PERCENT = 100.0
 
 ProtocolKind = Literal["isolated", "clutter"]
@@ -58,8 +58,10 @@ class Proportion:
 
 
 def is_attempt(record: TrialRecord) -> bool:
-    """Whether the record is an executed grasp (a clutter attempt)."""
-    return record.outcome.cause not in NOT_ATTEMPTS
+    """Whether the record is a clutter attempt, by the stop rule it ran under (records written
+    before rules were recorded ran under VGN's semantics, which were then the only ones)."""
+    rule = stop_rule(str(record.extra.get("stop_rule", VGN.name)))
+    return rule.counts_as_attempt(record.outcome.cause)
 
 
 def check_uniform(records: Sequence[TrialRecord], fields: Iterable[str] = ("policy", "protocol")) -> None:
@@ -132,7 +134,7 @@ def scene_tallies(records: Sequence[TrialRecord]) -> tuple[SceneTally, ...]:
                 presented=n_objects,
                 attempts=sum(is_attempt(r) for r in group),
                 successes=successes,
-                no_grasp=sum(not is_attempt(r) for r in group),
+                no_grasp=sum(r.outcome.cause in NOTHING_EXECUTED for r in group),
             )
         )
     return tuple(sorted(tallies, key=lambda t: (t.scene_index, t.scene_id, t.run_id)))
@@ -158,11 +160,11 @@ class ClutterMetrics:
     """The paper's cluttered columns plus what the paper does not report.
 
     Attributes:
-        sr: successes / attempts (executed grasps).
+        sr: successes / attempts (operations, as the stop rule counts them).
         scr: objects removed / objects presented, pooled over scenes.
         cleared: scenes fully cleared / scenes.
         attempts_per_removed: attempts / objects removed (None when nothing was removed).
-        no_grasp: records where the policy proposed nothing (not attempts).
+        no_grasp: records where the policy proposed nothing or failed (attempts or not, by the rule).
     """
 
     scenes: int

@@ -27,6 +27,7 @@ Y_HEADROOM = 1.05
 CAUSE_COLOURS = {
     Cause.SUCCESS: "#2ca02c",
     Cause.NO_GRASP: "#7f7f7f",
+    Cause.INVALID_ACTION: "#c7c7c7",
     Cause.UNREACHABLE: "#9467bd",
     Cause.APPROACH_COLLISION: "#d62728",
     Cause.MISSED: "#ff7f0e",

@@ -206,8 +206,18 @@ def paper_table(summaries: Sequence[PolicySummary]) -> str:
     return _markdown(header, rows)
 
 
+def _mean_std_cell(mean: float | None, std: float | None, groups: int) -> str:
+    """ "mean ± std" over VGN's groups (seeds or rounds); a single group has no spread to show."""
+    if mean is None:
+        return MISSING
+    if groups < 2 or std is None:
+        return f"{mean:.1f}"
+    return f"{mean:.1f} ± {std:.1f} (n={groups})"
+
+
 def clutter_table(summaries: Sequence[PolicySummary]) -> str:
-    """What the paper leaves out: scenes cleared, attempts per object, VGN-style mean +- std."""
+    """What the paper leaves out: scenes cleared, attempts per object, VGN-style mean +- std (the
+    std over the groups that exist: with one seed, the mean alone)."""
     header = [
         "Policy",
         "Protocol",
@@ -225,8 +235,8 @@ def clutter_table(summaries: Sequence[PolicySummary]) -> str:
                 continue
             c, v = p.clutter, p.vgn
             per = MISSING if c.attempts_per_removed is None else f"{c.attempts_per_removed:.2f}"
-            gsr = MISSING if v.gsr_mean_pct is None else f"{v.gsr_mean_pct:.1f} ± {v.gsr_std_pct:.1f}"
-            dr = MISSING if v.dr_mean_pct is None else f"{v.dr_mean_pct:.1f} ± {v.dr_std_pct:.1f}"
+            gsr = _mean_std_cell(v.gsr_mean_pct, v.gsr_std_pct, v.groups)
+            dr = _mean_std_cell(v.dr_mean_pct, v.dr_std_pct, v.groups)
             cleared = f"{_pct(c.cleared.rate, PCT_DIGITS)} ({c.cleared.k}/{c.cleared.n})"
             rows.append([s.policy, p.protocol, str(c.scenes), cleared, per, str(c.no_grasp), gsr, dr])
     return _markdown(header, rows) if rows else ""

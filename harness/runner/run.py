@@ -12,19 +12,23 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
+from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import asdict, dataclass, field
-from multiprocessing import get_context
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
 from harness import __version__
 from harness.env.config import EnvConfig, load_assets
-from harness.protocols.protocols import ProtocolScale, protocol_tasks
+from harness.headless import configure_gl
+from harness.protocols.protocols import ProtocolScale, check_protocol, protocol_tasks
 from harness.protocols.task import SceneTask
-from harness.runner.scene_job import JobRunner, JobSettings
+from harness.runner.pool import WorkerPool
+from harness.runner.preflight import preflight
+from harness.runner.scene_job import RETRY_ON_RESUME, JobRunner, JobSettings, worker_died_record
 from harness.store import TrialRecord, TrialStore
+from harness.versions import outcome_versions
 from policies.registry import get_policy
 
 STORE_FILE = "trials.sqlite"
@@ -39,10 +43,14 @@ class RunConfig:
         protocol: a name from harness.protocols.protocols.PROTOCOLS.
         object_set: the object set scenes are drawn from.
         policies: policy names or "module:attr" specs, compared on identical scenes.
+        max_objects: use only the first N objects of the set (quick runs; None: all).
         seed: the run seed; scene seeds derive from it.
         scale: multiples of the protocol's counts.
         env: robot, observation, execution and physics settings.
-        workers: worker processes (0: all cores).
+        workers: worker processes (0: all cores). Scenes always run in worker processes, so a
+            worker that dies (segfault, OOM kill) costs one scene, recorded as `harness_error`.
+        in_process: run the scenes in this process instead (debugging, profiling); a crash of
+            the simulation then ends the run.
         out_dir: where the store and reports go.
         record: write a rerun recording of every scene under out_dir/recordings.
         recording_layout: "scene" keeps one .rrd per scene (what workers write); "run" also merges
@@ -52,36 +60,66 @@ class RunConfig:
     protocol: str = "paper"
     object_set: str = "realworld"
     policies: tuple[str, ...] = ("antipodal", "random")
+    max_objects: int | None = None
     seed: int = 0
     scale: ProtocolScale = field(default_factory=ProtocolScale)
     env: EnvConfig = field(default_factory=EnvConfig)
     workers: int = 0
+    in_process: bool = False
     out_dir: Path = Path("runs/paper")
     record: bool = False
     recording_layout: Literal["scene", "run"] = "scene"
 
-    def identity(self) -> dict[str, Any]:
-        """What must match for a resume: everything that changes the trials (not workers, not paths)."""
+    def identity(self, objects: Sequence[str]) -> dict[str, Any]:
+        """What must match for a resume: everything that changes the trials (not workers, not
+        paths): the settings, the objects scenes are drawn from, and the outcome-deciding versions."""
         env = asdict(self.env)
         env.pop("assets", None)
         return {
             "protocol": self.protocol,
             "object_set": self.object_set,
+            "objects": list(objects),
             "seed": self.seed,
             "scale": asdict(self.scale),
             "env": env,
+            "versions": outcome_versions(),
         }
 
 
 @dataclass(frozen=True)
 class Progress:
-    """What the parent knows after each finished job (for progress bars)."""
+    """What the parent knows after each finished job (for progress bars and log lines).
+
+    Attributes:
+        policy: the policy whose job finished.
+        scene_id: the scene it ran.
+        scene_causes: how each of its attempts ended, in order.
+        done_jobs, total_jobs: the policy's scenes done (resumed ones included) and in all.
+        attempts, successes: the policy's records so far and how many of them succeeded.
+        causes: cause -> records so far, for this policy.
+        elapsed_s: seconds since this run (all policies) started.
+        remaining_jobs: jobs left in this run, over every policy (for an ETA).
+        run_jobs_done: jobs finished in this invocation, over every policy (for an ETA).
+    """
 
     policy: str
+    scene_id: str
+    scene_causes: tuple[str, ...]
     done_jobs: int
     total_jobs: int
     attempts: int
     successes: int
+    causes: dict[str, int]
+    elapsed_s: float
+    remaining_jobs: int
+    run_jobs_done: int
+
+    @property
+    def eta_s(self) -> float | None:
+        """Seconds left at this invocation's pace so far (None before the first job)."""
+        if not self.run_jobs_done:
+            return None
+        return self.elapsed_s / self.run_jobs_done * self.remaining_jobs
 
 
 def run_id(policy: str) -> str:
@@ -89,36 +127,76 @@ def run_id(policy: str) -> str:
 
 
 def pending_tasks(store: TrialStore, rid: str, tasks: Sequence[SceneTask]) -> list[SceneTask]:
-    """The tasks whose scene has no final record yet."""
-    done = {r.scene_id for r in store.records(rid) if r.extra.get("scene_done")}
+    """The tasks whose scene has no final record yet, or ended in a retryable harness error
+    (a worker that died): `--resume` runs these again from their seed."""
+    done = {
+        r.scene_id
+        for r in store.records(rid)
+        if r.extra.get("scene_done") and not r.extra.get(RETRY_ON_RESUME)
+    }
     return [t for t in tasks if t.scene_id not in done]
 
 
 def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None) -> Path:
-    """Run (or resume) every policy of `config`; returns the store's path."""
-    config.out_dir.mkdir(parents=True, exist_ok=True)
-    path = config.out_dir / STORE_FILE
+    """Run (or resume) every policy of `config`; returns the store's path.
+
+    Preflight first (GL, robot model, object set, protocol, policies): a fault that would fail
+    every scene stops the run here, before the store is written.
+    """
+    configure_gl()  # exported before the workers start, so they inherit the choice
+    check_protocol(config.protocol)
+    preflight(config.env.robot, config.policies)
     env = config.env
     assets = load_assets(env)
+    if config.max_objects is not None:
+        assets = assets[: config.max_objects]
+        env = replace(env, assets=assets)  # the workers get exactly these
     names = [a.name for a in assets]
     tasks = protocol_tasks(config.protocol, names, config.seed, config.scale)
+    config.out_dir.mkdir(parents=True, exist_ok=True)
+    path = config.out_dir / STORE_FILE
     workers = config.workers or max(1, os.cpu_count() or 1)
+    start = time.perf_counter()
     with TrialStore(path) as store:
+        plan: list[tuple[str, list[SceneTask]]] = []
         for policy in config.policies:
             rid = run_id(policy)
-            store.create_run(rid, {**config.identity(), "policy": policy}, __version__)
-            todo = pending_tasks(store, rid, tasks)
+            store.create_run(rid, {**config.identity(names), "policy": policy}, __version__)
+            plan.append((policy, pending_tasks(store, rid, tasks)))
+        remaining = sum(len(todo) for _, todo in plan)
+        finished_here = 0
+        for policy, todo in plan:
+            rid = run_id(policy)
             record_dir = config.out_dir / RECORDINGS_DIR if config.record else None
             settings = JobSettings(rid, policy, config.object_set, env, record_dir)
             done_jobs = len(tasks) - len(todo)
-            stats = _tally(store.records(rid))
-            for records in _execute(settings, todo, workers):
-                for record in records:
-                    store.add(record)
+            kept = store.records(rid)
+            causes = Counter(r.outcome.cause.value for r in kept)
+            attempts, successes = len(kept), sum(r.success for r in kept)
+            for task, records in _execute(settings, todo, workers, config.in_process):
+                store.replace_scene(rid, task.scene_id, records)
                 done_jobs += 1
-                stats = (stats[0] + len(records), stats[1] + sum(r.success for r in records))
+                finished_here += 1
+                remaining -= 1
+                attempts += len(records)
+                successes += sum(r.success for r in records)
+                causes.update(r.outcome.cause.value for r in records)
                 if on_progress is not None:
-                    on_progress(Progress(policy, done_jobs, len(tasks), stats[0], stats[1]))
+                    on_progress(
+                        Progress(
+                            policy=policy,
+                            scene_id=task.scene_id,
+                            scene_causes=tuple(r.outcome.cause.value for r in records),
+                            done_jobs=done_jobs,
+                            total_jobs=len(tasks),
+                            attempts=attempts,
+                            successes=successes,
+                            causes=dict(causes),
+                            elapsed_s=time.perf_counter() - start,
+                            remaining_jobs=remaining,
+                            run_jobs_done=finished_here,
+                        )
+                    )
             if record_dir is not None and config.recording_layout == "run":
                 merge_recordings(
                     record_dir / rid.replace(":", "_"), record_dir / f"{rid.replace(':', '_')}.rrd"
@@ -141,44 +219,31 @@ def merge_recordings(scene_dir: Path, out: Path) -> Path:
     return out
 
 
-def _tally(records: Sequence[TrialRecord]) -> tuple[int, int]:
-    return len(records), sum(r.success for r in records)
-
-
-def _execute(settings: JobSettings, tasks: Sequence[SceneTask], workers: int) -> Iterator[list[TrialRecord]]:
-    """Yield each task's records as it finishes (in a worker pool, or inline for one worker)."""
+def _execute(
+    settings: JobSettings, tasks: Sequence[SceneTask], workers: int, in_process: bool
+) -> Iterator[tuple[SceneTask, list[TrialRecord]]]:
+    """Yield (task, records) as each task finishes, in worker processes unless `in_process`."""
     if not tasks:
         return
-    if workers <= 1:
-        runner = _make_runner(settings)
+    if in_process:
+        runner = make_runner(settings)
         try:
             for task in tasks:
-                yield runner.run(task)
+                yield task, runner.run(task)
         finally:
             runner.close()
         return
-    with ProcessPoolExecutor(
-        max_workers=workers, mp_context=get_context("spawn"), initializer=_init_worker, initargs=(settings,)
-    ) as pool:
-        pending: set[Future[list[TrialRecord]]] = {pool.submit(_run_in_worker, t) for t in tasks}
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in finished:
-                yield future.result()
+    # Building a worker's envs, IK and assets costs seconds, a job a fraction of that: each worker
+    # builds one JobRunner and keeps it for every job it is handed.
+    pool: WorkerPool[SceneTask, list[TrialRecord]]
+    with WorkerPool(min(workers, len(tasks)), f"{__name__}:make_runner", settings) as pool:
+        for finished in pool.run(tasks):
+            if finished.result is None:
+                yield finished.job, [worker_died_record(settings, finished.job, finished.exitcode)]
+            else:
+                yield finished.job, finished.result
 
 
-def _make_runner(settings: JobSettings) -> JobRunner:
+def make_runner(settings: JobSettings) -> JobRunner:
+    """One worker's job runner (the pool's factory)."""
     return JobRunner(settings, get_policy(settings.policy), load_assets(settings.env))
-
-
-# A worker process's job runner, built once by the pool initializer (process-local by design:
-# building the envs, the IK and loading the assets costs seconds, a job a fraction of that).
-_WORKER: dict[str, JobRunner] = {}
-
-
-def _init_worker(settings: JobSettings) -> None:
-    _WORKER["runner"] = _make_runner(settings)
-
-
-def _run_in_worker(task: SceneTask) -> list[TrialRecord]:
-    return _WORKER["runner"].run(task)

@@ -12,21 +12,25 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from harness.env.config import EnvConfig
 from harness.env.grasp_env import ClutterGraspEnv, GraspEnv, IsolatedGraspEnv
 from harness.execution.outcome import Cause, GraspOutcome
-from harness.protocols.task import VGN_MAX_CONSECUTIVE_FAILURES, SceneTask
+from harness.protocols.stop_rules import stop_rule
+from harness.protocols.task import SceneTask
 from harness.scene.clutter import packed_scene, pile_scene
 from harness.scene.isolated import isolated_scene
 from harness.scene.spec import SceneAsset, SceneError, SceneSpec
 from harness.store import TrialRecord
-from harness.viz.recording import SceneRecorder
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
+
+if TYPE_CHECKING:
+    from harness.viz.recording import SceneRecorder
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,39 @@ class JobSettings:
 
 # Clutter placements redrawn (same objects, continuing the scene's stream) before giving up.
 MAX_SCENE_DRAWS = 5
+RETRY_ON_RESUME = "retry_on_resume"
+"""Record `extra` key: the scene ended in a fault of this machine, not of the scene (a worker
+that died), so `--resume` runs it again."""
+
+
+def trial_record(
+    settings: JobSettings,
+    task: SceneTask,
+    attempt: int,
+    grasp: Grasp | None,
+    outcome: GraspOutcome,
+    started: float,
+    wall: dict[str, float],
+    *,
+    scene_done: bool,
+    extra: Mapping[str, object] | None = None,
+) -> TrialRecord:
+    """The record of one attempt of `task` (the one place a TrialRecord is assembled)."""
+    return TrialRecord(
+        run_id=settings.run_id, protocol=task.protocol, policy=settings.policy,
+        object_set=settings.object_set, scene_id=task.scene_id, scene_index=task.index,
+        attempt=attempt, seed=task.seed, target=outcome.target, grasp=TrialRecord.grasp_array(grasp),
+        outcome=outcome, objects_presented=len(task.objects), started_at_s=started, wall_times_s=wall,
+        extra={"scene_done": scene_done, "stop_rule": task.stop_rule, **(extra or {})},
+    )  # fmt: skip
+
+
+def worker_died_record(settings: JobSettings, task: SceneTask, exitcode: int | None) -> TrialRecord:
+    """The scene's one record when the worker running it died: a harness error, retried on resume."""
+    outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=f"worker died (exit code {exitcode})")
+    return trial_record(
+        settings, task, 0, None, outcome, time.time(), {}, scene_done=True, extra={RETRY_ON_RESUME: True}
+    )
 
 
 def build_scene(task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig) -> SceneSpec:
@@ -103,26 +140,7 @@ class JobRunner:
             return self._run(task)
         except Exception as exc:  # one broken scene must not end a run of hundreds
             outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=f"{type(exc).__name__}: {exc}")
-            return [self._record(task, 0, None, outcome, time.time(), {}, scene_done=True)]
-
-    def _record(
-        self,
-        task: SceneTask,
-        attempt: int,
-        grasp: Grasp | None,
-        outcome: GraspOutcome,
-        started: float,
-        wall: dict[str, float],
-        *,
-        scene_done: bool,
-    ) -> TrialRecord:
-        return TrialRecord(
-            run_id=self.settings.run_id, protocol=task.protocol, policy=self.settings.policy,
-            object_set=self.settings.object_set, scene_id=task.scene_id, scene_index=task.index,
-            attempt=attempt, seed=task.seed, target=outcome.target, grasp=TrialRecord.grasp_array(grasp),
-            outcome=outcome, objects_presented=len(task.objects), started_at_s=started, wall_times_s=wall,
-            extra={"scene_done": scene_done},
-        )  # fmt: skip
+            return [trial_record(self.settings, task, 0, None, outcome, time.time(), {}, scene_done=True)]
 
     def _run(self, task: SceneTask) -> list[TrialRecord]:
         env = self._env(task)
@@ -134,6 +152,8 @@ class JobRunner:
                 / self.settings.run_id.replace(":", "_")
                 / f"{task.scene_id.replace('/', '_')}.rrd"
             )
+            from harness.viz.recording import SceneRecorder  # noqa: PLC0415  (rerun only when recording)
+
             recorder = SceneRecorder(path, f"{self.settings.run_id}/{task.scene_id}", ROBOTIQ_2F85)
         env.set_step_observer(recorder.on_step if recorder else None)
         try:
@@ -150,6 +170,7 @@ class JobRunner:
         if recorder is not None:
             recorder.log_scene(*env.sim_state(), self.assets)
         rng = np.random.default_rng([task.seed, 1])
+        rule = stop_rule(task.stop_rule)
         reset_policy(self.policy)
         records: list[TrialRecord] = []
         failures = 0
@@ -163,12 +184,13 @@ class JobRunner:
                 if grasp is not None:
                     recorder.log_executed(grasp)
             if grasp is None:
-                # Nothing was executed, so the scene cannot change: the scene ends here (VGN does
-                # the same); the metrics do not count it as a clutter attempt.
                 outcome = GraspOutcome(
                     Cause.POLICY_ERROR if problem else Cause.NO_GRASP, detail=problem or ""
                 )
-                terminated, truncated = True, False
+                if rule.no_grasp_ends_scene or attempt + 1 == task.max_attempts:
+                    terminated, truncated = True, False  # the scene ends: no need to observe again
+                else:  # a failed operation: the scene is observed again and the budget goes on
+                    obs, _, terminated, truncated, _ = env.pass_attempt(outcome)
             else:
                 obs, _, terminated, truncated, info = env.step(grasp.as_vector())
                 outcome = GraspOutcome.from_json(info["outcome"])
@@ -177,11 +199,11 @@ class JobRunner:
                 if grasp is not None and not (terminated or truncated):
                     recorder.log_scene(*env.sim_state(), self.assets)
             failures = 0 if outcome.success else failures + 1
-            stop = terminated or truncated
-            if task.stop_rule == "vgn" and failures >= VGN_MAX_CONSECUTIVE_FAILURES:
-                stop = True
+            stop = terminated or truncated or rule.scene_over(outcome.cause, failures)
             wall = {"policy": planned - t0, "total": time.perf_counter() - t0}
-            records.append(self._record(task, attempt, grasp, outcome, started, wall, scene_done=stop))
+            records.append(
+                trial_record(self.settings, task, attempt, grasp, outcome, started, wall, scene_done=stop)
+            )
             if stop:
                 break
         return records

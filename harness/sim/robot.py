@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import os
+import socket
+import urllib.parse
 from dataclasses import dataclass
 
 import mujoco
@@ -57,22 +59,53 @@ GRIPPER_CTRL_CLOSED = 255.0
 HOME_JOINTS_RAD = (-1.9678, -2.0367, 1.9891, -1.5233, -1.5708, -0.3970)
 HOME_TCP_FROM_BASE_M = (0.45, 0.0, 0.5)
 GRAVCOMP = 1.0
+# How long to wait to learn that Menagerie's download host is unreachable before saying so (the
+# package itself retries three times with a 60 s timeout each).
+DOWNLOAD_CHECK_TIMEOUT_S = 10.0
 # Pad contact time constant. Menagerie's 0.004 s lets a 0.5 kg cylinder creep 3 mm along the pads in
 # a wrist shake; 0.002 s (MuJoCo's floor of 2 timesteps at 1 ms) holds it to under 1 mm.
 PAD_SOLREF_TIMECONST_S = 0.002
+
+
+def _fix(robot: str) -> str:
+    return (
+        f"set MENAGERIE_ROOT to a directory holding {robot}/ (a checkout of "
+        "github.com/google-deepmind/mujoco_menagerie; this project's machines: ../shared/menagerie), "
+        "or unset it on a machine with internet access"
+    )
+
+
+def _check_download_reachable(robot: str) -> None:
+    """Fail within seconds, not minutes of retries, when a model must be downloaded and cannot be."""
+    if os.environ.get("MENAGERIE_ROOT"):
+        return
+    cache = mujoco_menagerie.Cache()
+    try:
+        if cache.is_cached(mujoco_menagerie.get(robot)):
+            return
+    except mujoco_menagerie.MenagerieError:
+        return  # an unknown robot: the load below says so
+    url = urllib.parse.urlsplit(cache.base_url)
+    host, port = url.hostname or "", url.port or (443 if url.scheme == "https" else 80)
+    try:
+        socket.create_connection((host, port), timeout=DOWNLOAD_CHECK_TIMEOUT_S).close()
+    except OSError as exc:
+        raise MenagerieError(
+            f"cannot load Menagerie model {robot!r}: MENAGERIE_ROOT is unset and the download host "
+            f"{host}:{port} cannot be reached ({exc}). Fix: {_fix(robot)}"
+        ) from None
 
 
 def load_menagerie(robot: str, entry: str) -> mujoco.MjSpec:
     """Parse one Menagerie entry point into a fresh MjSpec, or raise MenagerieError saying what to set."""
     root = os.environ.get("MENAGERIE_ROOT")
     where = f"MENAGERIE_ROOT={root}" if root else "MENAGERIE_ROOT is unset, so a download was attempted"
+    _check_download_reachable(robot)
     try:
         return mujoco_menagerie.get(robot).spec(entry)
     except (mujoco_menagerie.MenagerieError, OSError, ValueError) as exc:
         raise MenagerieError(
-            f"cannot load Menagerie model {robot!r} ({where}): {exc}. Fix: set MENAGERIE_ROOT to a "
-            f"directory holding {robot}/ (this project's copy: <project root>/../shared/menagerie), "
-            "or unset it on a machine with internet access"
+            f"cannot load Menagerie model {robot!r} ({where}): {exc}. Fix: {_fix(robot)}"
         ) from exc
 
 

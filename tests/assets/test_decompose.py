@@ -10,6 +10,7 @@ import trimesh
 
 from harness.assets.config import PipelineConfig
 from harness.assets.decompose import decompose
+from harness.errors import AssetError
 
 
 def _l_shape() -> trimesh.Trimesh:
@@ -49,9 +50,16 @@ def test_convex_box_is_one_hull(box_mesh: trimesh.Trimesh) -> None:
     assert abs(report.inflation - 1.0) < 0.01
 
 
-def test_timeout_retries_at_a_coarser_threshold() -> None:
-    # A budget no CoACD run can meet: every attempt times out and the stated fallback is used.
+def test_slow_runs_are_flagged_not_redone() -> None:
+    # A budget no CoACD run can meet: the result is still the configured threshold's, flagged.
     mesh = _l_shape()
-    hulls, report = decompose(mesh, PipelineConfig(coacd_time_budget_s=0.01))
-    assert report.attempts == 4 and report.threshold == pytest.approx(0.2, abs=0.01)
-    assert report.fallback_convex_hull and len(hulls) == 1
+    hulls, report = decompose(mesh, PipelineConfig(coacd_time_budget_s=0.001))
+    reference, _ = decompose(mesh, PipelineConfig())
+    assert report.over_budget and report.attempts == 1 and report.threshold == 0.05
+    assert not report.fallback_convex_hull
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(hulls, reference, strict=True))
+
+
+def test_time_limit_stops_the_import_naming_a_threshold() -> None:
+    with pytest.raises(AssetError, match=r"did not finish within .* --coacd-threshold"):
+        decompose(_l_shape(), PipelineConfig(coacd_time_limit_s=0.01), "ell.stl")

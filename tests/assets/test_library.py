@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -22,17 +23,24 @@ def _l_shape(path: Path) -> Path:
     return path
 
 
-def test_budget_forced_threshold_is_recorded_and_replayed(tmp_path: Path) -> None:
+def test_import_records_its_settings_and_replays_without_rebuild(tmp_path: Path) -> None:
+    # A budget no run meets only flags the object: the build, the record and the key stay the same.
     cache = AssetCache(tmp_path / "cache")
-    config = PipelineConfig(coacd_time_budget_s=0.01, sdf_samples_longest_axis=16, surface_samples=64)
-    entry = SetEntry("ell", FileSource(_l_shape(tmp_path / "ell.stl")), ObjectOptions())
+    config = PipelineConfig(coacd_time_budget_s=0.001, sdf_samples_longest_axis=16, surface_samples=64)
+    entry = SetEntry("ell", FileSource(_l_shape(tmp_path / "ell.stl")), ObjectOptions(coacd_threshold=0.08))
     [result] = build_entries([entry], config, cache)
-    assert result.asset is not None and result.asset.report.coacd_threshold == pytest.approx(0.2)
-    record_import("mine", [(entry, result.asset)], cache, config)
+    assert result.asset is not None and result.asset.report.coacd_threshold == pytest.approx(0.08)
+    assert "coacd_over_budget" in result.asset.report.repairs
+    manifest = record_import("mine", [(entry, result.asset)], cache, config)
+    [stored] = json.loads(manifest.read_text())["objects"]
+    assert stored["pipeline"]["coacd_threshold"] == 0.05 and "coacd_time_budget_s" not in stored["pipeline"]
     [replayed] = set_entries("mine", cache)
-    assert replayed.options.coacd_threshold == pytest.approx(0.2)
+    assert replayed.options.coacd_threshold == pytest.approx(0.08)
     key = asset_key(replayed.source, replayed.options, config)
-    assert cache.contains(key)  # filed under the recorded options: no rebuild
+    assert key == asset_key(
+        replayed.source, replayed.options, PipelineConfig(sdf_samples_longest_axis=16, surface_samples=64)
+    )
+    assert cache.contains(key)  # the time settings are not part of the key: no rebuild
 
 
 def test_shipped_set_names_are_reserved(tmp_path: Path) -> None:

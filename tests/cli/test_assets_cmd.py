@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
-from harness.cli.main import main
+from harness.cli import main
 
 
 @pytest.fixture

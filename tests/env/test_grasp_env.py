@@ -114,7 +114,9 @@ def test_clutter_success_removes_the_object(
         assert info["instances"] == [] and set(np.unique(obs["segmentation"])) == {-1}
 
 
-def test_invalid_actions_are_no_grasp(cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig) -> None:
+def test_invalid_actions_are_invalid_action(
+    cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig
+) -> None:
     with ClutterGraspEnv(config(cubes, small_obs, attempts_per_scene=4)) as env:
         _, first = env.reset(seed=1)
         valid = top_down_action(first["scene"]["objects"][0]["pose"])
@@ -126,7 +128,7 @@ def test_invalid_actions_are_no_grasp(cubes: tuple[TinyAsset, ...], small_obs: O
         no_axis[3:6] = 0.0
         for i, action in enumerate([nan, outside, no_axis, np.zeros(3)]):
             _, reward, terminated, truncated, info = env.step(action)
-            assert (reward, info["cause"], info["outcome"]["target"]) == (0.0, "no_grasp", None)
+            assert (reward, info["cause"], info["outcome"]["target"]) == (0.0, "invalid_action", None)
             assert info["outcome"]["detail"] and info["scene"] == first["scene"]  # nothing moved
             assert (terminated, truncated) == (False, i == 3)  # the budget counts them
 

@@ -6,7 +6,14 @@ import json
 import re
 
 import pytest
-from report_records import BASELINE_SCENES, clutter_records, isolated_records, paper_records, record
+from report_records import (
+    BASELINE_SCENES,
+    clutter_records,
+    clutter_scene,
+    isolated_records,
+    paper_records,
+    record,
+)
 
 from harness.execution.outcome import Cause
 from harness.report.metrics import Proportion
@@ -77,8 +84,18 @@ def test_clutter_table() -> None:
     table = clutter_table(_summaries())
     row = _row(table, "Baseline")
     assert row[1:6] == ["clutter", "10", "30.00 (3/10)", "2.07", "0"]
-    assert row[6] == "48.3 ± 0.0"  # one run = one VGN seed: no spread
+    assert row[6] == "48.3"  # one run = one VGN seed: no spread to print, so no "± 0.0"
     assert _row(table, "Ours")[3] == "80.00 (8/10)"
+
+
+def test_clutter_table_prints_std_across_seeds() -> None:
+    # Two seeds (runs) of one policy: GSR 50 % and 100 %, population std 25 points.
+    records = [
+        *clutter_scene("S", "clutter", 0, 1, 2, run_id="seed0"),
+        *clutter_scene("S", "clutter", 0, 2, 2, run_id="seed1"),
+    ]
+    row = _row(clutter_table([summarize_policy("S", records, SETTINGS)]), "S")
+    assert row[6] == "75.0 ± 25.0 (n=2)"
 
 
 def test_object_table() -> None:

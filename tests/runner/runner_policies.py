@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from policies.base import Observation, observation_cloud
@@ -38,3 +40,30 @@ class NotAGrasp:
 
     def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
         return [float("nan")]  # type: ignore[list-item]
+
+
+class DiesOnce(TopDown):
+    """TopDown, except that the first plan call of the whole run kills its worker process.
+
+    "First" across processes: the worker claims the marker file named by $DIE_ONCE_MARKER
+    (exclusive create) and dies; later calls find it claimed and plan as TopDown.
+    """
+
+    name = "dies_once"
+
+    def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        try:
+            fd = os.open(os.environ["DIE_ONCE_MARKER"], os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return super().plan(observation, rng)
+        os.close(fd)
+        os._exit(3)
+
+
+class Nothing:
+    """Never proposes a grasp: exercises the stop rules."""
+
+    name = "nothing"
+
+    def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        return []

@@ -1,7 +1,8 @@
-"""Entry point of `graspbench`: parse the subcommand, run it, turn project errors into one line."""
+"""The `graspbench` subcommands: parse, run, turn project errors into one line, stop cleanly on signals."""
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,8 +41,20 @@ Command = (
 )
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that everything unwinds as on Ctrl-C (workers stop)."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run `graspbench`; project errors print as one line and exit with code 2."""
+    """Run `graspbench`; project errors print as one line and exit with code 2.
+
+    Call through `harness.cli.main`, which picks the GL backend first.
+    """
+    signal.signal(signal.SIGTERM, _on_sigterm)
     command = tyro.cli(
         Command,  # type: ignore[arg-type]
         args=list(argv) if argv is not None else None,
@@ -54,9 +67,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except GraspbenchError as exc:
         print(f"graspbench: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(
+            "graspbench: terminated; workers stopped, finished trials are stored (--resume)", file=sys.stderr
+        )
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
-        print("graspbench: interrupted", file=sys.stderr)
-        return 130
+        print(
+            "graspbench: interrupted; workers stopped, finished trials are stored (--resume)", file=sys.stderr
+        )
+        return 128 + signal.SIGINT
 
 
 if __name__ == "__main__":
