@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from benchmarks.machine import machine_info
+from harness.versions import outcome_versions
 
 RESULTS = Path(__file__).parent / "results" / "main_job.json"
 DOC_IMAGES = Path(__file__).resolve().parents[1] / "docs" / "images"
@@ -50,6 +51,7 @@ def main() -> None:
         "command": "graspbench run",
         "wall_s": round(wall, 1),
         "machine": machine_info(),
+        "versions": outcome_versions(),
         "conditions": args.conditions or "not stated",
         "printed": table,
         "summary": summary,

@@ -3,8 +3,8 @@
 MuJoCo reads `MUJOCO_GL` once, when `mujoco` is first imported; unset, it uses GLFW, which needs a
 display: on a headless server a Renderer then fails, and in a spawned worker the failed GLFW
 initialisation has been seen to abort the process (`__cxa_guard_acquire detected recursive
-initialization`). So the CLI and every runner worker call `configure_gl()` first: a backend the
-user set always wins; with a display, MuJoCo's default stays; without one, EGL then OSMesa are each
+initialization`). So `import harness`, the CLI and every runner worker call `configure_gl()`
+before mujoco is imported: a backend the user set always wins; with a display, MuJoCo's default stays; without one, EGL then OSMesa are each
 tried in a short child process (exactly what mujoco.Renderer does), and the first that renders is
 exported, so worker processes inherit it.
 
@@ -68,6 +68,32 @@ class GlChoice:
         return GlBackendError(
             f"no OpenGL backend can render offscreen (no display, MUJOCO_GL unset; tried {tried}). "
             f"Fix: {INSTALL_HINT}"
+        )
+
+
+def mujoco_backend() -> str | None:
+    """The backend an already imported mujoco chose ("" for its default, GLFW); None if mujoco's
+    GL module is not imported yet (then MUJOCO_GL will decide when it is)."""
+    module = sys.modules.get("mujoco.rendering.classic.gl_context") or sys.modules.get("mujoco.gl_context")
+    chosen = getattr(module, "_MUJOCO_GL", None) if module is not None else None
+    return chosen if isinstance(chosen, str) else None
+
+
+def check_renderer_backend() -> None:
+    """Raise GlBackendError where creating a mujoco.Renderer would abort the whole process.
+
+    GLFW without a display does not raise: it has been seen to abort in libc++ (`__cxa_guard_acquire
+    detected recursive initialization`). That happens when mujoco is imported before the backend is
+    chosen, e.g. a script that imports mujoco itself before using the harness.
+    """
+    chosen = mujoco_backend()
+    if chosen is None:
+        chosen = os.environ.get("MUJOCO_GL", "")
+    if chosen.lower() in ("", "glfw", "enable", "enabled", "on", "true", "1") and not has_display(os.environ):
+        raise GlBackendError(
+            "mujoco would render with GLFW, which needs a display, and there is none (mujoco was "
+            "imported before graspbench chose a headless backend). Fix: set MUJOCO_GL=egl (or osmesa) "
+            "before starting Python, or call harness.headless.configure_gl() before importing mujoco"
         )
 
 

@@ -10,6 +10,11 @@ import trimesh
 
 from harness.headless import configure_gl
 
+# The harness's own GL choice (the user's MUJOCO_GL, else EGL or OSMesa without a display), as
+# `import harness` makes it; explicit here because pytest imports the conftest files of the paths
+# it is given before its configure hooks run, and those may import mujoco.
+configure_gl()
+
 SHARED_OBJECTS = Path(__file__).resolve().parents[1].parent / "shared" / "objects"
 
 
@@ -17,9 +22,6 @@ def pytest_configure(config: pytest.Config) -> None:
     # Tests build real assets; reuse them across runs unless the caller chose a cache.
     if "GRASPBENCH_CACHE" not in os.environ and getattr(config, "cache", None) is not None:
         os.environ["GRASPBENCH_CACHE"] = str(config.cache.mkdir("graspbench-assets"))
-    # The harness's own choice (the user's MUJOCO_GL, else EGL or OSMesa without a display), made
-    # before any test imports mujoco, exactly as the CLI makes it.
-    configure_gl()
 
 
 @pytest.fixture

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -73,3 +74,42 @@ def test_renders_with_no_mujoco_gl_and_no_display() -> None:
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() in HEADLESS_BACKENDS
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="headless means Linux here")
+def test_glfw_without_display_is_an_error_not_an_abort() -> None:
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    code = (
+        "import mujoco\n"  # before any choice: mujoco settles on GLFW
+        "from harness.perception.render import probe_gl\n"
+        "print(probe_gl())\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    assert "GLFW, which needs a display" in done.stdout and "MUJOCO_GL=egl" in done.stdout
+
+
+@pytest.mark.render
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="headless means Linux here")
+def test_gym_make_renders_headless_with_no_setup() -> None:
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    code = (
+        "import gymnasium as gym\n"
+        "import harness.env\n"
+        "from harness.headless import mujoco_backend\n"
+        "import sys\n"
+        "sys.path.insert(0, 'tests/env')\n"
+        "from env_assets import tiny_asset\n"
+        "import trimesh\n"
+        "from harness.env.config import EnvConfig\n"
+        "asset = tiny_asset('box', trimesh.creation.box((0.05, 0.05, 0.05)))\n"
+        "env = gym.make('graspbench/IsolatedGrasp-v0', config=EnvConfig(assets=(asset,)))\n"
+        "obs, _ = env.reset(seed=0)\n"
+        "print(mujoco_backend(), obs['depth'].shape)\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=root, capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split()[0] in HEADLESS_BACKENDS

@@ -5,7 +5,8 @@
     env = gym.make("graspbench/ClutterGrasp-v0", config=EnvConfig(...))
 
 Entry points are strings, so registering imports neither MuJoCo scenes nor the asset pipeline;
-the classes live in `harness.env.grasp_env`. `import harness` alone registers nothing.
+they choose the GL backend (harness.headless) before importing the classes, which live in
+`harness.env.grasp_env`. `import harness` alone registers nothing.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ import gymnasium
 ISOLATED_ID = "graspbench/IsolatedGrasp-v0"
 CLUTTER_ID = "graspbench/ClutterGrasp-v0"
 ENTRY_POINTS = {
-    ISOLATED_ID: "harness.env.grasp_env:IsolatedGraspEnv",
-    CLUTTER_ID: "harness.env.grasp_env:ClutterGraspEnv",
+    ISOLATED_ID: "harness.env.entry:isolated",
+    CLUTTER_ID: "harness.env.entry:clutter",
 }
 
 

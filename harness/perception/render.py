@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from harness.errors import ConfigError
+from harness.headless import check_renderer_backend
 from harness.perception.camera import (
     INVALID_DEPTH_M,
     CameraIntrinsics,
@@ -43,6 +44,7 @@ def probe_gl(size_px: int = 16) -> str | None:
     spec = mujoco.MjSpec()
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.1, 0, 0])
     try:
+        check_renderer_backend()
         renderer = mujoco.Renderer(spec.compile(), size_px, size_px)
     except Exception as exc:  # EGL/OSMesa/GLFW each fail with their own exception types
         return f"no offscreen GL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): {exc!r}"
@@ -163,6 +165,7 @@ class DepthCamera:
         if self._closed:
             raise RuntimeError("DepthCamera was closed; create a new one")
         if self._renderer is None:
+            check_renderer_backend()
             self._renderer = mujoco.Renderer(self.model, self.height, self.width, max_geom=self._max_geom)
             self._pid = os.getpid()
         elif self._pid != os.getpid():

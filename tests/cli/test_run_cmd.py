@@ -100,7 +100,7 @@ def test_quick_run_matches_the_golden_records(quick_run: tuple[Path, str]) -> No
     diffs = [d for e, g in zip(expected, got, strict=True) for d in _differences(e, g)]
     assert not diffs, (
         f"{len(diffs)} golden differences (a change in outcomes; if deliberate, rerun with "
-        f"{WRITE_GOLDEN}=1 and explain it in CHANGELOG):\n" + "\n".join(diffs[:20])
+        f"{WRITE_GOLDEN}=1 and explain the change in the commit):\n" + "\n".join(diffs[:20])
     )
 
 

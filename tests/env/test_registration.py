@@ -33,7 +33,7 @@ def test_register_envs_is_idempotent() -> None:
         harness.env.register_envs()
         harness.env.register_envs()
     assert all(gym.registry[k] is spec for k, spec in before.items())
-    assert gym.registry[harness.env.CLUTTER_ID].entry_point == "harness.env.grasp_env:ClutterGraspEnv"
+    assert gym.registry[harness.env.CLUTTER_ID].entry_point == "harness.env.entry:clutter"
 
 
 @pytest.mark.usefixtures("sim_ready")

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
-from runner_setup import PATHS
+
+HERE = Path(__file__).resolve().parent
+PATHS = (str(HERE), str(HERE.parent / "env"))  # runner_setup.PATHS, without importing mujoco here
 
 
 @pytest.fixture(autouse=True)

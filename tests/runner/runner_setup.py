@@ -32,7 +32,10 @@ def run_config(
     policies: tuple[str, ...] = (POLICY,),
     protocol: str = "isolated",
     objects: int = 3,
+    *,
+    in_process: bool = False,
 ) -> RunConfig:
+    """The tiny run; `in_process` where the worker pool is not what a test is about (faster)."""
     return RunConfig(
         protocol=protocol,
         object_set="boxes",
@@ -40,6 +43,7 @@ def run_config(
         seed=0,
         env=EnvConfig(assets=boxes(objects), observation=SMALL_VIEW),
         workers=workers,
+        in_process=in_process,
         out_dir=out,
     )
 

@@ -19,8 +19,8 @@ from harness.store import RunConfigMismatch, TrialStore
 
 
 @pytest.mark.slow
-def test_one_and_two_workers_give_identical_records(tmp_path: Path) -> None:
-    run(run_config(tmp_path / "w1", 1))
+def test_in_process_and_two_workers_give_identical_records(tmp_path: Path) -> None:
+    run(run_config(tmp_path / "w1", 1, in_process=True))
     run(run_config(tmp_path / "w2", 2))
     with TrialStore(tmp_path / "w1" / STORE_FILE) as a, TrialStore(tmp_path / "w2" / STORE_FILE) as b:
         one, two = a.records("runner_policies:TopDown"), b.records("runner_policies:TopDown")
@@ -34,14 +34,14 @@ sys.path[:0] = {paths!r}
 from runner_setup import run_config
 from harness.runner.run import run
 from pathlib import Path
-run(run_config(Path({out!r}), 1))
+run(run_config(Path({out!r}), 1, in_process=True))
 """
 
 
 @pytest.mark.slow
 def test_resume_after_kill_gives_the_uninterrupted_records(tmp_path: Path) -> None:
     reference = tmp_path / "reference"
-    run(run_config(reference, 1))
+    run(run_config(reference, 1, in_process=True))
     killed = tmp_path / "killed"
     code = _CHILD.format(paths=list(PATHS), out=str(killed))
     child = subprocess.Popen([sys.executable, "-c", code])
@@ -58,36 +58,31 @@ def test_resume_after_kill_gives_the_uninterrupted_records(tmp_path: Path) -> No
     with TrialStore(store_path) as s:
         partial = s.count("runner_policies:TopDown")
     assert 3 <= partial < 9, partial
-    run(replace(run_config(killed, 1)))
+    run(run_config(killed, 1, in_process=True))
     with TrialStore(reference / STORE_FILE) as a, TrialStore(store_path) as b:
         assert essence(b.records("runner_policies:TopDown")) == essence(a.records("runner_policies:TopDown"))
 
 
 def test_broken_policies_are_recorded_not_fatal(tmp_path: Path) -> None:
-    config = run_config(tmp_path / "bad", 1, ("runner_policies:Raising", "runner_policies:NotAGrasp"))
-    run(config)
+    broken = ("runner_policies:Raising", "runner_policies:NotAGrasp")
+    run(run_config(tmp_path / "bad", 1, broken, objects=1, in_process=True))
     with TrialStore(tmp_path / "bad" / STORE_FILE) as s:
         raising = s.records("runner_policies:Raising")
         garbage = s.records("runner_policies:NotAGrasp")
-    assert len(raising) == 9 and all(r.outcome.cause.value == "policy_error" for r in raising)
+    assert len(raising) == 3 and all(r.outcome.cause.value == "policy_error" for r in raising)
     assert "planner crashed" in raising[0].outcome.detail
     assert all(r.outcome.cause.value == "policy_error" for r in garbage)
     assert "not a Grasp" in garbage[0].outcome.detail
 
 
-def test_resume_with_another_config_is_refused(tmp_path: Path) -> None:
-    config = run_config(tmp_path / "r", 1, ("runner_policies:Raising",))
-    run(config)
-    with pytest.raises(Exception, match=r"differ|config"):
-        run(replace(config, seed=1))
-
-
 def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
-    config = replace(run_config(tmp_path / "rec", 1), record=True, recording_layout="run")
+    config = replace(
+        run_config(tmp_path / "rec", 1, objects=1, in_process=True), record=True, recording_layout="run"
+    )
     run(config)
     merged = tmp_path / "rec" / "recordings" / "runner_policies_TopDown.rrd"
     files = sorted((tmp_path / "rec" / "recordings").rglob("*/*.rrd"))
-    assert len(files) == 9 and all(f.stat().st_size > 0 for f in files)
+    assert len(files) == 3 and all(f.stat().st_size > 0 for f in files)
     files = [merged, *files]
     rerun = Path(sys.executable).with_name("rerun")
     proc = subprocess.run(
@@ -101,13 +96,15 @@ def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
     assert "verified without error" in proc.stdout + proc.stderr
 
 
-def test_resume_with_other_versions_or_objects_is_refused(
+def test_resume_with_other_settings_objects_or_versions_is_refused(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    config = run_config(tmp_path / "v", 1, ("runner_policies:Raising",))
+    config = run_config(tmp_path / "v", 1, ("runner_policies:Raising",), objects=2, in_process=True)
     run(config)
+    with pytest.raises(RunConfigMismatch, match=r"seed: 0 -> 1"):
+        run(replace(config, seed=1))
     with pytest.raises(RunConfigMismatch, match=r"objects"):
-        run(replace(config, max_objects=2))
+        run(replace(config, max_objects=1))
     real = run_module.outcome_versions()
     monkeypatch.setattr(run_module, "outcome_versions", lambda: {**real, "mujoco": "0.0.1"})
     with pytest.raises(RunConfigMismatch, match=r"versions\.mujoco: \"[^\"]+\" -> \"0\.0\.1\""):

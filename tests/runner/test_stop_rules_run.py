@@ -22,7 +22,7 @@ NOTHING = "runner_policies:Nothing"
 )
 def test_no_grasp_under_each_rule(tmp_path: Path, protocol: str, records: int, attempts: int) -> None:
     config = replace(
-        run_config(tmp_path / protocol, 1, (NOTHING,), protocol=protocol, objects=5),
+        run_config(tmp_path / protocol, 1, (NOTHING,), protocol=protocol, objects=5, in_process=True),
         scale=ProtocolScale(scenes=1),
     )
     run(config)

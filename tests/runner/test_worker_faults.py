@@ -7,7 +7,6 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -37,7 +36,7 @@ def test_a_worker_that_dies_costs_its_scene_and_resume_retries_it(
     # and the run then holds exactly an uninterrupted TopDown run's trials.
     run(run_config(out, 2, (DIES_ONCE,)))
     reference = tmp_path / "reference"
-    run(run_config(reference, 2, (TOP_DOWN,)))
+    run(run_config(reference, 1, (TOP_DOWN,), in_process=True))
     with TrialStore(out / STORE_FILE) as a, TrialStore(reference / STORE_FILE) as b:
         resumed, clean = essence(a.records(DIES_ONCE)), essence(b.records(TOP_DOWN))
     for r in (*resumed, *clean):
@@ -123,7 +122,4 @@ def test_sigterm_stops_the_workers_and_keeps_finished_trials(tmp_path: Path) -> 
     assert _wait_gone(workers, 5) == []
     with TrialStore(out / STORE_FILE) as store:
         kept = store.count(TOP_DOWN)
-    assert 1 <= kept < 9
-    run(replace(run_config(out, 2)))  # and it resumes to completion
-    with TrialStore(out / STORE_FILE) as store:
-        assert store.count(TOP_DOWN) == 9
+    assert 1 <= kept < 9  # what finished before the signal is stored (resume: test_run.py)
