@@ -9,6 +9,6 @@ once, in a child process, and exports the result so that worker processes inheri
 
 __version__ = "0.1.0"
 
-from harness.headless import configure_gl as _configure_gl  # noqa: E402  (needs no harness state)
+from harness.headless import configure_gl as _configure_gl
 
 _configure_gl()

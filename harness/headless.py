@@ -4,9 +4,9 @@ MuJoCo reads `MUJOCO_GL` once, when `mujoco` is first imported; unset, it uses G
 display: on a headless server a Renderer then fails, and in a spawned worker the failed GLFW
 initialisation has been seen to abort the process (`__cxa_guard_acquire detected recursive
 initialization`). So `import harness`, the CLI and every runner worker call `configure_gl()`
-before mujoco is imported: a backend the user set always wins; with a display, MuJoCo's default stays; without one, EGL then OSMesa are each
-tried in a short child process (exactly what mujoco.Renderer does), and the first that renders is
-exported, so worker processes inherit it.
+before mujoco is imported. A backend the user set always wins; with a display, MuJoCo's default
+stays; without one, EGL then OSMesa are each tried in a short child process (exactly what
+mujoco.Renderer does), and the first that renders is exported, so worker processes inherit it.
 
 This module imports nothing heavy: it must run before mujoco is imported.
 """

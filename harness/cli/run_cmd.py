@@ -20,6 +20,7 @@ from harness.perception.observation import ObservationConfig
 from harness.protocols.protocols import PROTOCOLS, ProtocolScale
 from harness.report.summary import write_report
 from harness.runner.run import RECORDINGS_DIR, STORE_FILE, RunConfig, run
+from harness.runner.scene_job import RETRY_ON_RESUME
 from harness.store import TrialRecord, TrialStore
 from harness.versions import version_differences
 
@@ -106,7 +107,26 @@ class Run:
         with progress_display(console) as show:
             run(config, on_progress=show)
         print(f"ran in {time.perf_counter() - start:.0f} s; trials in {store_path}", flush=True)
+        _say_worker_deaths(store_path, self.out)
         return _report([self.out], self.out)
+
+
+def _say_worker_deaths(store_path: Path, out: Path) -> None:
+    """Name the scenes whose worker died (recorded as harness_error) and how to retry them."""
+    with TrialStore(store_path) as store:
+        dead = [
+            f"{r.policy} {r.scene_id}"
+            for rid in store.run_ids()
+            for r in store.records(rid)
+            if r.extra.get(RETRY_ON_RESUME)
+        ]
+    if dead:
+        print(
+            f"graspbench: {len(dead)} scene(s) lost their worker and are recorded as harness_error "
+            f"({', '.join(dead[:5])}{', ...' if len(dead) > 5 else ''}); "
+            f"`graspbench run --out {out} --resume` runs them again",
+            file=sys.stderr,
+        )
 
 
 @dataclass(frozen=True)
