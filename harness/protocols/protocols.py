@@ -41,7 +41,10 @@ class ProtocolScale:
 
     def __post_init__(self) -> None:
         if self.repeats < 1 or (self.scenes is not None and self.scenes < 1):
-            raise ConfigError("repeats and scenes must be at least 1")
+            raise ConfigError(
+                f"repeats (--trials) and scenes (--scenes) must be at least 1, got {self.repeats} and "
+                f"{self.scenes}"
+            )
 
 
 def isolated(objects: Sequence[str], seed: int, scale: ProtocolScale = ProtocolScale()) -> list[SceneTask]:

@@ -21,6 +21,7 @@ from typing import Any, Literal
 
 from harness import __version__
 from harness.env.config import EnvConfig, load_assets
+from harness.errors import ConfigError
 from harness.headless import configure_gl
 from harness.protocols.protocols import ProtocolScale, check_protocol, protocol_tasks
 from harness.protocols.task import SceneTask
@@ -69,6 +70,14 @@ class RunConfig:
     out_dir: Path = Path("runs/paper")
     record: bool = False
     recording_layout: Literal["scene", "run"] = "scene"
+
+    def __post_init__(self) -> None:
+        if self.workers < 0:
+            raise ConfigError(f"workers (--workers) must be >= 0 (0: one per core), got {self.workers}")
+        if self.max_objects is not None and self.max_objects < 1:
+            raise ConfigError(f"max_objects (--objects) must be >= 1, got {self.max_objects}")
+        if not self.policies:
+            raise ConfigError("give at least one policy (--policies NAME ...)")
 
     def identity(self, objects: Sequence[str]) -> dict[str, Any]:
         """What must match for a resume: everything that changes the trials (not workers, not

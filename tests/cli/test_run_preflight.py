@@ -45,6 +45,11 @@ def test_no_robot_model_and_no_network_is_one_line_naming_menagerie_root(tmp_pat
         (["--policies", "antipodal", "nope"], "available: antipodal, random"),
         (["--policies", "no.such.module:Policy"], "cannot import 'no.such.module'"),
         (["--protocol", "nope"], "available: paper, isolated"),
+        (["--set", "nope"], "available: train, similar, novel, realworld"),
+        (["--noise", "bogus"], "not one of: dex, none, realsense"),
+        (["--trials", "0"], "--trials"),
+        (["--workers", "-1"], "--workers"),
+        (["--objects", "0"], "--objects"),
     ],
 )
 def test_bad_choices_are_one_line_before_any_trial(
