@@ -37,7 +37,8 @@ class EnvConfig:
             default (clutter: 10, isolated: 1, the only value isolated allows).
         clutter_kind: "pile" (dropped) or "packed" (standing upright), clutter only.
         objects_per_scene: distinct objects per clutter scene.
-        max_scene_draws: clutter scenes redrawn (other objects) when one cannot be built.
+        max_scene_draws: placements tried (same objects, continuing the scene's stream) before a
+            scene is given up (harness.env.scenes, for the runner and the envs alike).
         execution: the grasp sequence's timing and the success criteria.
         cell: table and workspace; the action's position bounds are its workspace.
         sim: physics settings for every model, settling included.

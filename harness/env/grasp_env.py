@@ -14,7 +14,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from functools import partial
 from typing import Any, ClassVar, Protocol
 
 import gymnasium as gym
@@ -24,15 +23,15 @@ from gymnasium.error import ResetNeeded
 
 from harness.env.action import TargetFinder, action_space, decode_action
 from harness.env.config import EnvConfig, check_assets, load_assets
+from harness.env.scenes import build_scene, draw_scene
 from harness.errors import ConfigError
 from harness.execution.executor import ArmExecutor
 from harness.execution.ik import ArmIK
 from harness.execution.outcome import Cause, GraspOutcome
 from harness.perception.observation import Observer, observation_space, prepare_spec
 from harness.protocols.stop_rules import NOTHING_EXECUTED
+from harness.protocols.task import SceneTask, draw_objects
 from harness.scene.build import build_mjspec, robot_handles, set_scene_state
-from harness.scene.clutter import packed_scene, pile_scene
-from harness.scene.isolated import isolated_scene
 from harness.scene.removal import resettle
 from harness.scene.spec import SceneError, SceneSpec
 from harness.sim.robot import ArmConfig, ArmHandles
@@ -111,17 +110,22 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
-        """A new scene; `options={"scene": SceneSpec or its JSON}` replays a given scene."""
+        """A new scene. `options={"task": SceneTask or its JSON}` builds a protocol's scene exactly as
+        the runner does; `options={"scene": SceneSpec or its JSON}` replays a given scene."""
         super().reset(seed=seed)
         start = time.perf_counter()
         self._obs_rng = np.random.default_rng(int(self.np_random.integers(_SEED_BOUND)))
-        given = (options or {}).get("scene")
+        opts = options or {}
+        given, task = opts.get("scene"), opts.get("task")
         if given is not None:
             scene = given if isinstance(given, SceneSpec) else SceneSpec.from_json(given)
-            if len(scene.objects) > self.max_instances:
-                raise ConfigError(f"the given scene holds more than {self.max_instances} objects")
+        elif task is not None:
+            task = task if isinstance(task, SceneTask) else SceneTask.from_json(task)
+            scene = build_scene(task, self.assets_by_name, self.config)
         else:
             scene = self._draw_scene(self.np_random, seed)
+        if len(scene.objects) > self.max_instances:
+            raise ConfigError(f"the scene holds more than {self.max_instances} objects")
         drawn = time.perf_counter()
         self._ids = {o.instance: i for i, o in enumerate(scene.objects)}
         self._load(scene)
@@ -280,11 +284,14 @@ class IsolatedGraspEnv(GraspEnv):
         check_assets(self.assets, 1, "an isolated scene")
 
     def _draw_scene(self, rng: np.random.Generator, seed: int | None) -> SceneSpec:
+        """An object, and one of its stable poses by the poses' probabilities, then the placement
+        through harness.env.scenes (a protocol's exact scene: `reset(options={"task": task})`)."""
         asset = self.assets[int(rng.integers(len(self.assets)))]
         weights = np.array([max(p.probability, 0.0) for p in asset.stable_poses])
         weights = weights / weights.sum() if weights.sum() > 0 else None
         pose = int(rng.choice(len(asset.stable_poses), p=weights))
-        return isolated_scene(asset, pose, rng, cell=self.config.cell, robot=self.config.robot, seed=seed)
+        scene_seed = int(rng.integers(_SEED_BOUND)) if seed is None else seed
+        return draw_scene("isolated", [asset], pose, scene_seed, self.config)
 
     def _after_attempt(self, outcome: GraspOutcome) -> tuple[bool, bool, dict[str, Any]]:
         return True, False, {}
@@ -311,19 +318,12 @@ class ClutterGraspEnv(GraspEnv):
         return self.config.objects_per_scene
 
     def _draw_scene(self, rng: np.random.Generator, seed: int | None) -> SceneSpec:
-        cfg = self.config
-        if cfg.clutter_kind == "pile":
-            draw = partial(pile_scene, config=cfg.pile)
-        else:
-            draw = partial(packed_scene, config=cfg.packed)
-        errors = []
-        for _ in range(cfg.max_scene_draws):
-            chosen = [self.assets[int(i)] for i in rng.choice(len(self.assets), cfg.objects_per_scene, False)]
-            try:
-                return draw(chosen, rng, cell=cfg.cell, robot=cfg.robot, seed=seed, options=cfg.sim)
-            except SceneError as exc:
-                errors.append(str(exc))
-        raise SceneError(f"no clutter scene in {cfg.max_scene_draws} draws: {'; '.join(errors)}")
+        """The protocols' clutter scene for this seed: the same objects (`draw_objects`) placed the
+        same way (harness.env.scenes), so `reset(seed=task.seed)` reproduces a protocol's scene."""
+        scene_seed = int(rng.integers(_SEED_BOUND)) if seed is None else seed
+        names = draw_objects([a.name for a in self.assets], scene_seed, self.config.objects_per_scene)
+        chosen = [self.assets_by_name[name] for name in names]
+        return draw_scene(self.config.clutter_kind, chosen, 0, scene_seed, self.config)
 
     def _after_attempt(self, outcome: GraspOutcome) -> tuple[bool, bool, dict[str, Any]]:
         before = self.scene

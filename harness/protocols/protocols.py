@@ -9,11 +9,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from harness.errors import ConfigError
 from harness.protocols.stop_rules import StopRuleName
-from harness.protocols.task import SceneKind, SceneTask, scene_seeds
+from harness.protocols.task import SceneKind, SceneTask, draw_objects, scene_seeds
 
 # The paper: each object in 3 poses, one attempt each (20 objects: 60 trials).
 ISOLATED_POSES_PER_OBJECT = 3
@@ -77,9 +75,7 @@ def _clutter(
     seeds = scene_seeds(protocol, seed, count)
     tasks = []
     for i, s in enumerate(seeds):
-        # Objects are drawn without replacement within a scene, from the scene's own stream.
-        chosen = np.random.default_rng(s).choice(len(objects), size=per_scene, replace=False)
-        names = tuple(objects[int(j)] for j in sorted(chosen))
+        names = draw_objects(objects, s, per_scene)
         tasks.append(
             SceneTask(protocol, f"{protocol}/{i:04d}", i, kind, names, 0, s, max_attempts, stop_rule)
         )

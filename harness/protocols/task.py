@@ -6,14 +6,16 @@ seed) by harness.scene, so two policies run on the same task see the same scene 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 
 from harness.protocols.stop_rules import StopRuleName
 
 SceneKind = Literal["isolated", "pile", "packed"]
+SCENE_KINDS: tuple[str, ...] = get_args(SceneKind)
 
 
 @dataclass(frozen=True)
@@ -83,3 +85,15 @@ def scene_seeds(protocol: str, seed: int, count: int) -> list[int]:
     digest = int.from_bytes(protocol.encode(), "little") % (2**63)
     children = np.random.SeedSequence([seed, digest]).spawn(count)
     return [int(c.generate_state(1, np.uint64)[0] >> np.uint64(1)) for c in children]
+
+
+def draw_objects(names: Sequence[str], seed: int, count: int) -> tuple[str, ...]:
+    """The `count` distinct objects of a clutter scene with this seed, in set order.
+
+    Drawn without replacement from the scene's own stream: the protocols use it for their scene
+    lists and the clutter env for `reset(seed=...)`, so both hold the same objects.
+    """
+    if count > len(names):
+        raise ValueError(f"a scene of {count} distinct objects needs at least {count}, got {len(names)}")
+    chosen = np.random.default_rng(seed).choice(len(names), size=count, replace=False)
+    return tuple(names[int(j)] for j in sorted(chosen))

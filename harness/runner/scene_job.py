@@ -18,12 +18,11 @@ import numpy as np
 
 from harness.env.config import EnvConfig
 from harness.env.grasp_env import ClutterGraspEnv, GraspEnv, IsolatedGraspEnv
+from harness.env.scenes import build_scene
 from harness.execution.outcome import Cause, GraspOutcome
 from harness.protocols.stop_rules import stop_rule
 from harness.protocols.task import SceneTask
-from harness.scene.clutter import packed_scene, pile_scene
-from harness.scene.isolated import isolated_scene
-from harness.scene.spec import SceneAsset, SceneError, SceneSpec
+from harness.scene.spec import SceneAsset, SceneSpec
 from harness.store import TrialRecord
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
@@ -45,8 +44,6 @@ class JobSettings:
     """Write one rerun recording per scene under this folder (None: no recordings)."""
 
 
-# Clutter placements redrawn (same objects, continuing the scene's stream) before giving up.
-MAX_SCENE_DRAWS = 5
 RETRY_ON_RESUME = "retry_on_resume"
 """Record `extra` key: the scene ended in a fault of this machine, not of the scene (a worker
 that died), so `--resume` runs it again."""
@@ -79,35 +76,6 @@ def worker_died_record(settings: JobSettings, task: SceneTask, exitcode: int | N
     outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=f"worker died (exit code {exitcode})")
     return trial_record(
         settings, task, 0, None, outcome, time.time(), {}, scene_done=True, extra={RETRY_ON_RESUME: True}
-    )
-
-
-def build_scene(task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig) -> SceneSpec:
-    """The task's scene, drawn from the task's own seed (deterministic, retries included)."""
-    rng = task.rng()
-    errors: list[str] = []
-    for _ in range(MAX_SCENE_DRAWS):
-        try:
-            return _draw(task, assets, env, rng)
-        except SceneError as exc:
-            errors.append(str(exc))
-    raise SceneError(f"{task.scene_id}: no scene in {MAX_SCENE_DRAWS} draws: {errors[-1]}")
-
-
-def _draw(
-    task: SceneTask, assets: Mapping[str, SceneAsset], env: EnvConfig, rng: np.random.Generator
-) -> SceneSpec:
-    chosen = [assets[name] for name in task.objects]
-    if task.kind == "isolated":
-        asset = chosen[0]
-        pose = task.pose_index % len(asset.stable_poses)
-        return isolated_scene(asset, pose, rng, cell=env.cell, robot=env.robot, seed=task.seed)
-    if task.kind == "pile":
-        return pile_scene(
-            chosen, rng, cell=env.cell, robot=env.robot, seed=task.seed, options=env.sim, config=env.pile
-        )
-    return packed_scene(
-        chosen, rng, cell=env.cell, robot=env.robot, seed=task.seed, options=env.sim, config=env.packed
     )
 
 

@@ -20,11 +20,11 @@ from harness.store import RunConfigMismatch, TrialStore
 
 @pytest.mark.slow
 def test_in_process_and_two_workers_give_identical_records(tmp_path: Path) -> None:
-    run(run_config(tmp_path / "w1", 1, in_process=True))
-    run(run_config(tmp_path / "w2", 2))
+    run(run_config(tmp_path / "w1", 1, objects=2, in_process=True))
+    run(run_config(tmp_path / "w2", 2, objects=2))
     with TrialStore(tmp_path / "w1" / STORE_FILE) as a, TrialStore(tmp_path / "w2" / STORE_FILE) as b:
         one, two = a.records("runner_policies:TopDown"), b.records("runner_policies:TopDown")
-    assert len(one) == 9 and essence(one) == essence(two)
+    assert len(one) == 6 and essence(one) == essence(two)
     assert sum(r.success for r in one) >= 1  # the records hold real grasps, not only failures
 
 
@@ -34,14 +34,14 @@ sys.path[:0] = {paths!r}
 from runner_setup import run_config
 from harness.runner.run import run
 from pathlib import Path
-run(run_config(Path({out!r}), 1, in_process=True))
+run(run_config(Path({out!r}), 1, objects=2, in_process=True))
 """
 
 
 @pytest.mark.slow
 def test_resume_after_kill_gives_the_uninterrupted_records(tmp_path: Path) -> None:
     reference = tmp_path / "reference"
-    run(run_config(reference, 1, in_process=True))
+    run(run_config(reference, 1, objects=2, in_process=True))
     killed = tmp_path / "killed"
     code = _CHILD.format(paths=list(PATHS), out=str(killed))
     child = subprocess.Popen([sys.executable, "-c", code])
@@ -57,8 +57,8 @@ def test_resume_after_kill_gives_the_uninterrupted_records(tmp_path: Path) -> No
     child.wait()
     with TrialStore(store_path) as s:
         partial = s.count("runner_policies:TopDown")
-    assert 3 <= partial < 9, partial
-    run(run_config(killed, 1, in_process=True))
+    assert 3 <= partial < 6, partial
+    run(run_config(killed, 1, objects=2, in_process=True))
     with TrialStore(reference / STORE_FILE) as a, TrialStore(store_path) as b:
         assert essence(b.records("runner_policies:TopDown")) == essence(a.records("runner_policies:TopDown"))
 

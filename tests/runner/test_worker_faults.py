@@ -26,17 +26,17 @@ def test_a_worker_that_dies_costs_its_scene_and_resume_retries_it(
 ) -> None:
     monkeypatch.setenv("DIE_ONCE_MARKER", str(tmp_path / "died"))
     out = tmp_path / "run"
-    run(run_config(out, 2, (DIES_ONCE,)))
+    run(run_config(out, 2, (DIES_ONCE,), objects=2))
     with TrialStore(out / STORE_FILE) as store:
         records = store.records(DIES_ONCE)
     dead = [r for r in records if r.outcome.cause is Cause.HARNESS_ERROR]
-    assert len(records) == 9 and len(dead) == 1  # the other 8 scenes finished
+    assert len(records) == 6 and len(dead) == 1  # the other 5 scenes finished
     assert dead[0].outcome.detail == "worker died (exit code 3)"
     # Resume runs the dead worker's scene again (the marker is taken now, so it plans as TopDown)
     # and the run then holds exactly an uninterrupted TopDown run's trials.
-    run(run_config(out, 2, (DIES_ONCE,)))
+    run(run_config(out, 2, (DIES_ONCE,), objects=2))
     reference = tmp_path / "reference"
-    run(run_config(reference, 1, (TOP_DOWN,), in_process=True))
+    run(run_config(reference, 1, (TOP_DOWN,), objects=2, in_process=True))
     with TrialStore(out / STORE_FILE) as a, TrialStore(reference / STORE_FILE) as b:
         resumed, clean = essence(a.records(DIES_ONCE)), essence(b.records(TOP_DOWN))
     for r in (*resumed, *clean):
