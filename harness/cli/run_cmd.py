@@ -24,7 +24,7 @@ from harness.runner.scene_job import RETRY_ON_RESUME
 from harness.store import TrialRecord, TrialStore
 from harness.versions import version_differences
 
-# `--quick`: a smoke run of the whole pipeline in about a minute (not a measurement).
+# `--quick`: a smoke run of the whole pipeline in a few minutes (not a measurement).
 QUICK_OBJECTS = 5
 QUICK_SCENES = 1
 
