@@ -14,6 +14,8 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 import harness.env
 from harness.env.config import EnvConfig
 from harness.env.grasp_env import ClutterGraspEnv, GraspEnv, IsolatedGraspEnv
+from harness.execution.executor import ArmExecutor
+from harness.execution.outcome import Cause, GraspOutcome
 from harness.perception.observation import ObservationConfig
 from harness.scene.spec import PlacedObject, SceneSpec
 
@@ -187,3 +189,27 @@ def test_isolated_env_allows_one_attempt_only(
     with pytest.raises(Exception, match="distinct objects"):
         ClutterGraspEnv(config(cubes, small_obs), objects_per_scene=5)
     assert issubclass(IsolatedGraspEnv, GraspEnv) and issubclass(ClutterGraspEnv, GraspEnv)
+
+
+def test_sim_unstable_attempt_restores_the_scene_and_spends_the_attempt(
+    cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def blow_up(self: ArmExecutor, grasp: object, target: str | None) -> GraspOutcome:
+        # What an unstable attempt leaves behind: objects flung far from where they were.
+        self.data.qpos[:] += 10.0
+        return GraspOutcome(Cause.SIM_UNSTABLE, target=target, detail="test: simulated blow-up")
+
+    monkeypatch.setattr(ArmExecutor, "execute", blow_up)
+    with ClutterGraspEnv(config(cubes, small_obs, attempts_per_scene=2)) as env:
+        _, before = env.reset(seed=0, options={"scene": two_cubes(cubes).to_json()})
+        poses = {o["instance"]: o["pose"] for o in before["scene"]["objects"]}
+        _, reward, terminated, truncated, info = env.step(top_down_action(poses["cube_a"]))
+        assert (reward, info["cause"], info["restored"], terminated, truncated) == (
+            0.0, "sim_unstable", True, False, False
+        )  # fmt: skip
+        assert info["scene"] == before["scene"]  # the scene from before the attempt, not the debris
+        model, data, _ = env.sim_state()
+        for name, pose in poses.items():
+            assert np.allclose(data.xpos[model.body(name).id], np.asarray(pose)[:3, 3], atol=1e-6)
+        _, _, terminated, truncated, info = env.step(top_down_action(poses["cube_a"]))
+        assert info["cause"] == "sim_unstable" and (terminated, truncated) == (False, True)  # budget spent
