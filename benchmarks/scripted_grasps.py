@@ -32,8 +32,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
-from harness.execution.executor import ArmExecutor
-from harness.execution.floating import FloatingExecutor
+from harness.execution.factory import Executor, make_executor
 from harness.execution.ik import ArmIK
 from harness.perception.camera import CameraIntrinsics, add_camera
 from harness.perception.render import DepthCamera, configure_visual
@@ -41,7 +40,6 @@ from harness.perception.tsdf import TSDFVolume, wrist_sweep_poses
 from harness.scene.build import build_mjspec, compile_scene, robot_handles, set_scene_state
 from harness.scene.isolated import isolated_scene
 from harness.scene.spec import SceneSpec
-from harness.sim.floating import GripperHandles
 from harness.sim.robot import ArmHandles
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
@@ -91,7 +89,7 @@ def scripted_grasp(points_world: np.ndarray) -> Grasp | None:
     )
 
 
-def _attempt(executor: ArmExecutor | FloatingExecutor, grasp: Grasp, target: str) -> dict[str, Any]:
+def _attempt(executor: Executor, grasp: Grasp, target: str) -> dict[str, Any]:
     """Run one grasp; the row of its outcome with the wall time of `execute` alone."""
     start = time.perf_counter()
     outcome = executor.execute(grasp, target)
@@ -111,18 +109,7 @@ def _floating_attempt(scene: SceneSpec, asset: ObjectAsset, grasp: Grasp) -> dic
     """The same object pose and grasp with the floating gripper instead of the arm."""
     floating = dataclasses.replace(scene, robot="floating")
     model, data = compile_scene(floating, {asset.name: asset})
-    handles = robot_handles(floating)
-    assert isinstance(handles, GripperHandles)
-    instance = floating.objects[0].instance
-    executor = FloatingExecutor(
-        model,
-        data,
-        handles,
-        {instance: model.body(instance).id},
-        ROBOTIQ_2F85,
-        table_z_m=floating.cell.table_top_z_m,
-    )
-    return _attempt(executor, grasp, instance)
+    return _attempt(make_executor(model, data, floating), grasp, floating.objects[0].instance)
 
 
 def _summary(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
@@ -215,15 +202,7 @@ def main() -> None:
             if grasp is None:
                 rows.append({**row, "arm": no_grasp, "floating": no_grasp})
                 continue
-            executor = ArmExecutor(
-                model,
-                data,
-                handles,
-                {placed.instance: model.body(placed.instance).id},
-                ROBOTIQ_2F85,
-                table_z_m=scene.cell.table_top_z_m,
-                ik=ik,
-            )
+            executor = make_executor(model, data, scene, ik=ik)
             row["width_m"] = round(grasp.width_m, 4)
             row["arm"] = _attempt(executor, grasp, placed.instance)
             row["floating"] = _floating_attempt(scene, asset, grasp)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -25,29 +25,22 @@ from harness.env.action import TargetFinder, action_space, decode_action
 from harness.env.config import EnvConfig, check_assets, load_assets
 from harness.env.scenes import build_scene, draw_scene
 from harness.errors import ConfigError
-from harness.execution.executor import ArmExecutor
+from harness.execution.factory import Executor, make_executor
 from harness.execution.ik import ArmIK
 from harness.execution.outcome import Cause, GraspOutcome
 from harness.perception.observation import Observer, observation_space, prepare_spec
 from harness.protocols.stop_rules import NOTHING_EXECUTED
 from harness.protocols.task import SceneTask, draw_objects
-from harness.scene.build import build_mjspec, robot_handles, set_scene_state
+from harness.scene.build import build_mjspec, set_scene_state
 from harness.scene.removal import resettle
 from harness.scene.spec import SceneError, SceneSpec
-from harness.sim.robot import ArmConfig, ArmHandles
-from policies.grasp import Grasp
+from harness.sim.robot import ArmConfig
 from policies.gripper import ROBOTIQ_2F85
 
 Observation = dict[str, Any]  # str -> np.ndarray, as spaces.Dict types it
 UNTOUCHED = NOTHING_EXECUTED | {Cause.INVALID_ACTION}
 """Attempt causes in which the robot never moved, so the scene needs no resettling."""
 _SEED_BOUND = 2**63
-
-
-class Executor(Protocol):
-    """ArmExecutor and FloatingExecutor alike."""
-
-    def execute(self, grasp: Grasp, target: str | None) -> GraspOutcome: ...
 
 
 class GraspEnv(gym.Env[Observation, np.ndarray]):
@@ -228,22 +221,7 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         data = mujoco.MjData(model)
         set_scene_state(model, data, scene)
         instances = {o.instance: model.body(o.instance).id for o in scene.objects}
-        handles = robot_handles(scene)
-        table_z = scene.cell.table_top_z_m
-        if isinstance(handles, ArmHandles):
-            executor: Executor = ArmExecutor(
-                model, data, handles, instances, ROBOTIQ_2F85, table_z_m=table_z, config=cfg.execution,
-                ik=self._arm_ik(handles.config),
-            )  # fmt: skip
-        elif handles is not None:
-            # Imported only when a floating env is built: that executor is optional here.
-            from harness.execution.floating import FloatingExecutor  # noqa: PLC0415
-
-            executor = FloatingExecutor(
-                model, data, handles, instances, ROBOTIQ_2F85, table_z_m=table_z, config=cfg.execution
-            )
-        else:
-            raise ConfigError("a grasp env needs a robot; SceneSpec.robot is 'none'")
+        executor = make_executor(model, data, scene, cfg.execution, ik=self._arm_ik)
         if self._observer is not None:
             self._observer.close()
         self._observer = Observer(model, cfg.observation, {n: self._ids[n] for n in instances}, scene.cell)

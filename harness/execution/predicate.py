@@ -13,7 +13,6 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import mujoco
-import numpy as np
 
 from harness.execution.outcome import Cause
 
@@ -63,11 +62,6 @@ def bodies_between_pads(
             elif pad in right:
                 touching_right.add(instance)
     return touching_left & touching_right
-
-
-def relative_position(gripper_pos: np.ndarray, gripper_rot: np.ndarray, object_pos: np.ndarray) -> np.ndarray:
-    """The object's position (3,) in the gripper frame (gripper_rot (3, 3) world-from-gripper)."""
-    return np.asarray(gripper_rot).T @ (np.asarray(object_pos) - np.asarray(gripper_pos))
 
 
 def judge_hold(

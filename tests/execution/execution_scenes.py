@@ -11,15 +11,13 @@ import trimesh
 from harness.assets.asset import ObjectAsset
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.pipeline import FileSource, process_mesh
+from harness.execution import factory
 from harness.execution.executor import ArmExecutor, ExecutionConfig
 from harness.execution.floating import FloatingExecutor
 from harness.execution.ik import ArmIK
-from harness.scene.build import compile_scene, robot_handles
+from harness.scene.build import compile_scene
 from harness.scene.spec import PlacedObject, RobotKind, SceneSpec
-from harness.sim.floating import GripperHandles
-from harness.sim.robot import ArmHandles
 from policies.grasp import Grasp
-from policies.gripper import ROBOTIQ_2F85
 
 BOX_M = (0.05, 0.05, 0.08)
 BOX_MASS_KG = 0.2
@@ -66,12 +64,6 @@ def make_executor(
     )
     scene = SceneSpec(objects=objects, robot=robot)
     model, data = compile_scene(scene, {asset.name: asset})
-    handles = robot_handles(scene)
-    instances = {n: model.body(n).id for n in placements}
-    table_z = scene.cell.table_top_z_m
-    if isinstance(handles, ArmHandles):
-        return ArmExecutor(
-            model, data, handles, instances, ROBOTIQ_2F85, table_z_m=table_z, config=config, ik=ik
-        )
-    assert isinstance(handles, GripperHandles)
-    return FloatingExecutor(model, data, handles, instances, ROBOTIQ_2F85, table_z_m=table_z, config=config)
+    executor = factory.make_executor(model, data, scene, config, ik=ik)
+    assert isinstance(executor, ArmExecutor | FloatingExecutor)
+    return executor

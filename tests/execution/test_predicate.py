@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import mujoco
-import numpy as np
 import pytest
 
 from harness.execution.outcome import Cause, GraspOutcome
@@ -12,7 +11,6 @@ from harness.execution.predicate import (
     bodies_between_pads,
     judge_hold,
     judge_shake,
-    relative_position,
 )
 
 
@@ -87,9 +85,7 @@ def test_shake() -> None:
     assert judge_shake(set(), "a") is Cause.DROPPED
 
 
-def test_relative_position_and_outcome_round_trip() -> None:
-    rot = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    assert np.allclose(relative_position(np.zeros(3), rot, np.array([0.0, 1.0, 0.0])), [1.0, 0.0, 0.0])
+def test_outcome_round_trip() -> None:
     outcome = GraspOutcome(
         Cause.SLIPPED, target="a", held="a", lift_m=0.1, slip_m=0.02, timings_s={"lift": 0.3}
     )
