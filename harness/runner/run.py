@@ -179,7 +179,8 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
             record_dir = config.out_dir / RECORDINGS_DIR if config.record else None
             settings = JobSettings(rid, policy, config.object_set, env, record_dir)
             done_jobs = len(tasks) - len(todo)
-            kept = store.records(rid)
+            rerun = {t.scene_id for t in todo}  # their stored records (if any) are about to be replaced
+            kept = [r for r in store.records(rid) if r.scene_id not in rerun]
             causes = Counter(r.outcome.cause.value for r in kept)
             attempts, successes = len(kept), sum(r.success for r in kept)
             for task, records in _execute(settings, todo, workers, config.in_process):
