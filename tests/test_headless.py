@@ -13,6 +13,11 @@ import pytest
 from harness.headless import HEADLESS_BACKENDS, configure_gl
 
 
+def _headless_env() -> dict[str, str]:
+    """This process's environment as a new user's headless shell has it: no GL choice, no display."""
+    return {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+
+
 def _never(backend: str) -> str | None:
     raise AssertionError(f"probed {backend} although nothing needed probing")
 
@@ -59,7 +64,7 @@ def test_no_backend_is_one_message_naming_what_to_install() -> None:
 @pytest.mark.render
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="headless means Linux here")
 def test_renders_with_no_mujoco_gl_and_no_display() -> None:
-    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    env = _headless_env()
     code = (
         "from harness.headless import configure_gl\n"
         "choice = configure_gl()\n"
@@ -78,7 +83,7 @@ def test_renders_with_no_mujoco_gl_and_no_display() -> None:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="headless means Linux here")
 def test_glfw_without_display_is_an_error_not_an_abort() -> None:
-    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    env = _headless_env()
     code = (
         "import mujoco\n"  # before any choice: mujoco settles on GLFW
         "from harness.perception.render import probe_gl\n"
@@ -92,7 +97,7 @@ def test_glfw_without_display_is_an_error_not_an_abort() -> None:
 @pytest.mark.render
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="headless means Linux here")
 def test_gym_make_renders_headless_with_no_setup() -> None:
-    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    env = _headless_env()
     code = (
         "import gymnasium as gym\n"
         "import harness.env\n"
