@@ -21,6 +21,7 @@ from pathlib import Path
 from benchmarks.machine import machine_info
 from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
+from harness.assets.hull_fit import hull_standoff
 from harness.assets.library import SetEntry, mesh_files, set_entries
 from harness.assets.masses import load_masses, with_mass
 from harness.assets.pipeline import FileSource, asset_key, build_asset
@@ -28,6 +29,8 @@ from harness.assets.pipeline import FileSource, asset_key, build_asset
 DEFAULT_SHARED = Path(__file__).resolve().parents[2] / "shared" / "objects"
 PAPER_MASSES = Path(__file__).resolve().parents[1] / "assets" / "masses" / "paper-real.csv"
 DEFAULT_SETS = ("train", "similar", "novel", "realworld")
+# Stand-off sampled on the hulls' union and read from the asset's SDF grid (hull_fit.hull_standoff).
+STANDOFF_METHOD = "sdf"
 HULL_FLAGS = ("hulls_inflated", "hull_cap_reached", "coacd_over_budget")
 
 
@@ -59,6 +62,21 @@ class Journal:
             fh.write(json.dumps(row) + "\n")
 
 
+def refresh_standoff(
+    journal: Journal, key: str, entry: SetEntry, config: PipelineConfig, cache: AssetCache
+) -> dict:
+    """A journal row with its stand-off read from the cached asset's SDF grid (the pipeline's
+    method since rows measured by the earlier ray-cast method were journalled)."""
+    row = journal.rows[key]
+    if row.get("standoff_method") == STANDOFF_METHOD:
+        return row
+    asset, _ = build_asset(entry.source, entry.name, entry.options, config, cache)
+    worst, p99 = hull_standoff(asset.hulls, asset.sdf)
+    row = {**row, "standoff_max_mm": round(1000 * worst, 2), "standoff_p99_mm": round(1000 * p99, 2)}
+    journal.add({**row, "standoff_method": STANDOFF_METHOD})
+    return journal.rows[key]
+
+
 def measure(
     entries: list[SetEntry],
     group: str,
@@ -74,7 +92,7 @@ def measure(
             continue
         seen.add(key)
         if key in journal.rows and cache.contains(key):
-            rows.append(journal.rows[key])
+            rows.append(refresh_standoff(journal, key, entry, config, cache))
             continue
         if cache.contains(key):
             print(f"{group}/{entry.name}: already in the cache, not measured", flush=True)
@@ -117,6 +135,7 @@ def measure(
             "volume_error": round(r.volume_error, 4),
             "stable_poses": len(asset.stable_poses),
             "mass_kg": round(asset.physics.mass_kg, 4),
+            "standoff_method": STANDOFF_METHOD,
         }
         journal.add(row)
         rows.append(row)
@@ -148,10 +167,10 @@ def main() -> None:
         rows: list[dict] = []
         seen: set[str] = set()
         journal = Journal(args.out.with_suffix(".partial.jsonl"))
-        if args.shared.is_dir():
-            rows += measure(shared_entries(args.shared), "shared", config, cache, seen, journal)
         for name in args.sets:
             rows += measure(set_entries(name, cache), name, config, cache, seen, journal)
+        if args.shared.is_dir():
+            rows += measure(shared_entries(args.shared), "shared", config, cache, seen, journal)
     ok = [r for r in rows if "error" not in r]
     summary = {}
     for group in sorted({r["group"] for r in ok}):

@@ -42,21 +42,23 @@ class SdfGrid:
 
     def query(self, points_m: np.ndarray) -> np.ndarray:
         """Trilinear interpolation at object-frame points (N, 3); clamps outside the grid."""
+        shape = np.array(self.shape, np.int64)
         idx = (np.asarray(points_m, np.float64) - self.origin_m) / self.step_m
-        upper = np.array(self.shape, np.float64) - 1.0
-        idx = np.clip(idx, 0.0, upper)
-        lo = np.minimum(np.floor(idx).astype(np.int64), np.array(self.shape) - 2)
+        np.clip(idx, 0.0, shape - 1.0, out=idx)
+        lo = np.minimum(idx.astype(np.int64), shape - 2)
         frac = idx - lo
+        # One flat gather per cell corner instead of three-array fancy indexing.
+        stride_y, stride_x = shape[2], shape[1] * shape[2]
+        base = lo[:, 0] * stride_x + lo[:, 1] * stride_y + lo[:, 2]
+        flat = self.values.reshape(-1)
+        fx, fy, fz = frac[:, 0], frac[:, 1], frac[:, 2]
+        gx, gy, gz = 1.0 - fx, 1.0 - fy, 1.0 - fz
         out = np.zeros(len(idx))
-        for dx in (0, 1):
-            for dy in (0, 1):
-                for dz in (0, 1):
-                    w = (
-                        (frac[:, 0] if dx else 1 - frac[:, 0])
-                        * (frac[:, 1] if dy else 1 - frac[:, 1])
-                        * (frac[:, 2] if dz else 1 - frac[:, 2])
-                    )
-                    out += w * self.values[lo[:, 0] + dx, lo[:, 1] + dy, lo[:, 2] + dz]
+        for dx, wx in ((0, gx), (stride_x, fx)):
+            for dy, wy in ((0, gy), (stride_y, fy)):
+                wxy = wx * wy
+                corner = base + (dx + dy)
+                out += wxy * (gz * flat[corner] + fz * flat[corner + 1])
         return out
 
 

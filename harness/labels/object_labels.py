@@ -6,10 +6,11 @@ surface point. Each candidate is judged on the true mesh through its signed-dist
 
 1. Closing: the jaws close from the 2F-85's full stroke along the closing axis on the line through
    t + (d - h/2) a (the contact line of method-facts 1.2) until they meet the surface; the two
-   first hits are the contacts (found on a `line_step_m` raster, 2 mm, about the SDF grid's own
-   step, so a wall thinner than that along the line can be missed; refined by linear
-   interpolation of the trilinear field). No hit, or the object already between the jaws at full stroke (wider
-   than the stroke), is no grasp.
+   first hits are the contacts (`harness.labels.jaws`: sphere tracing on the grid with steps of at
+   least `line_step_m`, 2 mm, about the grid's own step, so a wall thinner than that along the
+   line can be missed; refined on the trilinear field). No hit, or the object already between the
+   jaws at full stroke (wider than the stroke), is no grasp; so is a contact pair that is not
+   centred on t within the width margin (a jaw would sit inside the object).
 2. Force closure: the antipodal test with friction mu (the angle between each contact's inward
    normal, the SDF gradient, and the line between the contacts is at most arctan mu); the label is
    the smallest mu of `mu_grid` that passes, 0 if none does.
@@ -25,7 +26,6 @@ Everything is vectorised over the candidates of a chunk of points (no per-grasp 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,16 +33,14 @@ import numpy as np
 
 from harness.assets.sdf import SdfGrid
 from harness.errors import ConfigError
+from harness.labels.jaws import SdfField, close_jaws
+from harness.labels.probes import enters_field, gripper_probes
 from harness.labels.views import GRASPNET_DEPTHS_M, fibonacci_views, grasp_rotations, label_angles
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
 
 MU_GRID = tuple(round(0.1 * k, 1) for k in range(1, 11))
 # Labels store mu as tenths in a uint8 (0 = no valid grasp).
 MU_SCALE = 10
-# The palm is probed over its front slab this thick (its half is the probe radius).
-PALM_PROBE_SLAB_M = 0.02
-# Probe balls are spaced at most this many radii apart on a mid-plane, so their union covers it.
-PROBE_SPACING_RADII = 1.4
 
 
 @dataclass(frozen=True)
@@ -112,83 +110,6 @@ def farthest_points(points: np.ndarray, k: int) -> np.ndarray:
     return chosen
 
 
-class SdfField:
-    """Nearest and trilinear lookups of an SDF grid, and its gradient (points (..., 3))."""
-
-    def __init__(self, sdf: SdfGrid) -> None:
-        self.grid = sdf
-        self.values = np.ascontiguousarray(sdf.values, np.float32)
-        self.flat = self.values.reshape(-1)
-        self.origin = np.asarray(sdf.origin_m, np.float64)
-        self.step = float(sdf.step_m)
-        self.shape = np.array(self.values.shape)
-        self.strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1])
-
-    def nearest(self, points: np.ndarray) -> np.ndarray:
-        """Values at the nearest grid node (float32 arithmetic: this is the labels' cost centre)."""
-        scaled = (points - self.origin.astype(np.float32)) * np.float32(1.0 / self.step)
-        idx = np.rint(scaled, out=scaled).astype(np.int32)
-        np.clip(idx, 0, (self.shape - 1).astype(np.int32), out=idx)
-        return self.flat[idx @ self.strides.astype(np.int32)]
-
-    def trilinear(self, points: np.ndarray) -> np.ndarray:
-        """`SdfGrid.query` over points of any leading shape (..., 3)."""
-        flat = np.asarray(points, np.float64).reshape(-1, 3)
-        return self.grid.query(flat).reshape(np.shape(points)[:-1])
-
-    def normal(self, points: np.ndarray) -> np.ndarray:
-        """Outward unit normals: the normalised central-difference gradient of the trilinear field."""
-        h = 0.5 * self.step
-        grad = np.stack(
-            [self.trilinear(points + h * e) - self.trilinear(points - h * e) for e in np.eye(3)],
-            axis=-1,
-        )
-        return grad / np.maximum(np.linalg.norm(grad, axis=-1, keepdims=True), 1e-12)
-
-
-def _probe_grid(half_a: float, half_b: float, radius: float) -> np.ndarray:
-    """(n, 2) points on a rectangle of half sizes (a, b), inset by `radius`, spaced to cover it."""
-    axes = []
-    for half in (half_a, half_b):
-        span = max(half - radius, 0.0)
-        n = max(1, math.ceil(2 * span / (PROBE_SPACING_RADII * radius)) + 1)
-        axes.append(np.linspace(-span, span, n))
-    a, b = np.meshgrid(*axes, indexing="ij")
-    return np.stack([a.ravel(), b.ravel()], axis=1)
-
-
-def _collides(
-    field: SdfField,
-    spec: GripperSpec,
-    translation: np.ndarray,
-    rotation: np.ndarray,
-    width: np.ndarray,
-    depth: np.ndarray,
-    tolerance_m: float,
-) -> np.ndarray:
-    """(N,) whether the fingers or the palm of N grasps enter the object (module docstring, step 3)."""
-    boxes = spec.grasp_boxes(translation, rotation, width, depth)
-    hit = np.zeros(len(translation), dtype=bool)
-    for k, (centre, half) in enumerate(boxes):
-        if k < 2:  # fingers: mid-plane across the pad thickness (local y = 0)
-            radius = float(half[0, 1])
-            grid = _probe_grid(float(half[:, 0].max()), float(half[0, 2]), radius)
-            local = np.stack([grid[:, 0], np.zeros(len(grid)), grid[:, 1]], axis=1)
-            # Finger lengths vary with the width: scale the x coordinates per grasp.
-            scale = (half[:, 0] - radius) / max(float(half[:, 0].max()) - radius, 1e-12)
-            local = np.broadcast_to(local, (len(centre), *local.shape)).copy()
-            local[..., 0] *= scale[:, None]
-        else:  # palm: mid-plane of its front slab, facing the fingers (local +x)
-            radius = PALM_PROBE_SLAB_M / 2.0
-            grid = _probe_grid(float(half[0, 1]), float(half[0, 2]), radius)
-            x = float(half[0, 0]) - radius
-            local = np.broadcast_to(np.stack([np.full(len(grid), x), grid[:, 0], grid[:, 1]], axis=1),
-                                    (len(centre), len(grid), 3))  # fmt: skip
-        world = centre[:, None, :] + np.einsum("nij,nkj->nki", rotation, local)
-        hit |= np.any(field.trilinear(world) < radius - tolerance_m, axis=1)
-    return hit
-
-
 def judge_grasps(
     field: SdfField,
     translations: np.ndarray,
@@ -206,37 +127,18 @@ def judge_grasps(
     n = len(translations)
     approach, close = rotations[:, :, 0], rotations[:, :, 1]
     stroke = spec.max_width_m
-    steps = np.arange(-stroke / 2.0, stroke / 2.0 + 1e-12, config.line_step_m)
     q = translations + (depths_m - spec.contact_h_m / 2.0)[:, None] * approach  # (N, 3)
-    line = (
-        q.astype(np.float32)[:, None, :]
-        + steps.astype(np.float32)[:, None] * close.astype(np.float32)[:, None, :]
+    window = config.width_margin_m + 2.0 * config.collision_tolerance_m
+    closed, s_right, s_left = close_jaws(
+        field, q, close, np.full(n, stroke), config.line_step_m, right_window_m=window
     )
-    inside = field.nearest(line) <= 0.0  # (N, S)
-    hits = np.nonzero(inside.any(axis=1) & ~inside[:, 0] & ~inside[:, -1])[0]
     label = np.zeros(n)
     width = np.zeros(n)
+    hits = np.nonzero(closed)[0]
     if len(hits) == 0:
         return label, width
-    ins = inside[hits]
-    right_i = len(steps) - 1 - np.argmax(ins[:, ::-1], axis=1)
-    left_i = np.argmax(ins, axis=1)
     qh, c = q[hits], close[hits]
-
-    def refine(i_in: np.ndarray, outward: int) -> np.ndarray:
-        """The surface crossing near raster sample i_in (inside by the nearest node), going outward:
-        the outermost sign change of the trilinear field over the samples i_in - 1 .. i_in + 1."""
-        idx = np.clip(i_in[:, None] + outward * np.arange(-1, 2), 0, len(steps) - 1)  # (M, 3), outward
-        s = steps[idx]
-        f = field.trilinear(qh[:, None, :] + s[..., None] * c[:, None, :])
-        crossing = (f[:, :-1] <= 0) & (f[:, 1:] > 0)  # (M, 2) intervals, inner to outer
-        k = np.where(crossing[:, 1], 1, 0)
-        rows = np.arange(len(s))
-        f0, f1, s0, s1 = f[rows, k], f[rows, k + 1], s[rows, k], s[rows, k + 1]
-        t = np.where(crossing.any(axis=1), f0 / np.minimum(f0 - f1, -1e-12), 0.5)
-        return s0 + np.clip(t, 0.0, 1.0) * (s1 - s0)
-
-    s_right, s_left = refine(right_i, 1), refine(left_i, -1)
+    s_right, s_left = s_right[hits], s_left[hits]
     distance = s_right - s_left
     jaw = np.minimum(distance + config.width_margin_m, stroke)
     # The jaws sit at +-jaw/2 about t: a contact beyond a jaw's inner face puts that finger inside
@@ -254,15 +156,8 @@ def judge_grasps(
     good = np.nonzero(ok)[0]
     if len(good):
         g = hits[f_i[good]]
-        hit = _collides(
-            field,
-            spec,
-            translations[g],
-            rotations[g],
-            jaw[f_i[good]],
-            depths_m[g],
-            config.collision_tolerance_m,
-        )
+        probes = gripper_probes(spec, translations[g], rotations[g], jaw[f_i[good]], depths_m[g])
+        hit = enters_field(field, probes, config.collision_tolerance_m)
         mu[good[hit]] = 0.0
     label[hits[f_i]] = mu
     width[hits[f_i]] = np.where(mu > 0, jaw[f_i], 0.0)

@@ -9,7 +9,8 @@ import pytest
 import trimesh
 
 from harness.assets.sdf import compute_sdf_grid, sample_surface
-from harness.labels.object_labels import LabelConfig, SdfField, build_object_labels, judge_grasps
+from harness.labels.jaws import SdfField
+from harness.labels.object_labels import LabelConfig, build_object_labels, judge_grasps
 from harness.labels.views import GRASPNET_VIEWS, fibonacci_views, grasp_rotations, label_angles
 from policies.gripper import ROBOTIQ_2F85
 
