@@ -5,9 +5,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Annotated
 
@@ -16,21 +14,11 @@ from rich.console import Console
 
 from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
-from harness.assets.library import SetEntry, available_sets, build_entries, set_entries
+from harness.assets.library import available_sets, build_entries, set_entries
 from harness.errors import ConfigError
+from harness.labels.build import LabelResult, build_labels
 from harness.labels.object_labels import LabelConfig
 from harness.labels.store import object_labels
-
-
-def _label_one(entry: SetEntry, root: Path, n_points: int) -> tuple[str, dict[float, int] | str, float, bool]:
-    """(name, counts per mu or the error, seconds, were cached), in a worker process."""
-    start = time.perf_counter()
-    cache = AssetCache(root)
-    [result] = build_entries([entry], PipelineConfig(), cache)
-    if result.asset is None:
-        return entry.name, f"asset failed to build: {result.error}", 0.0, False
-    labels, cached = object_labels(result.asset, cache, LabelConfig(n_points=n_points))
-    return entry.name, labels.counts_per_mu(), time.perf_counter() - start, cached
 
 
 @dataclass(frozen=True)
@@ -51,19 +39,17 @@ class LabelsBuild:
         entries = set_entries(self.set_name, cache, self.seed)
         workers = self.workers if self.workers > 0 else max(1, os.cpu_count() or 1)
         console = Console(stderr=True)
+
+        def report(done: int, result: LabelResult) -> None:
+            if result.counts is None:
+                console.print(f"[{done}/{len(entries)}] {result.name}: {result.error}")
+                return
+            how = "cached" if result.cached else f"{result.seconds:.1f} s"
+            print(f"[{done}/{len(entries)}] {result.name}: {result.valid} valid grasps ({how})", flush=True)
+
         start = time.perf_counter()
-        failed = 0
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_label_one, e, cache.root, self.points) for e in entries]
-            for done, future in enumerate(as_completed(futures), 1):
-                name, counts, seconds, cached = future.result()
-                if isinstance(counts, str):
-                    failed += 1
-                    console.print(f"[{done}/{len(entries)}] {name}: {counts}")
-                    continue
-                valid = sum(c for mu, c in counts.items() if mu > 0)
-                how = "cached" if cached else f"{seconds:.1f} s"
-                print(f"[{done}/{len(entries)}] {name}: {valid} valid grasps ({how})", flush=True)
+        results = build_labels(entries, cache.root, LabelConfig(n_points=self.points), workers, report)
+        failed = sum(r.counts is None for r in results)
         elapsed = time.perf_counter() - start
         print(f"labels of {len(entries) - failed} objects of {self.set_name!r} in {elapsed:.0f} s")
         return 2 if failed else 0
