@@ -2,9 +2,10 @@
 
 The objects' assets must already be built (`graspbench assets build --set NAME`, or the asset
 benchmark): their build is not label cost; objects whose asset build fails are listed, not
-labelled. Labels are built into a fresh label store beside the same assets (a temporary cache whose
-`objects` folder links to the real one), on every core, as `graspbench labels build --set NAME`
-does. Writes the wall time per set and in all, each object's seconds and counts, and the machine.
+labelled. Labels are built into the cache's own label store, which must not hold them yet
+(`--fresh`: a temporary store whose `objects` folder links to the real one), on every core, as
+`graspbench labels build --set NAME` does. Writes the wall time per set and in all, each object's
+seconds and counts, and the machine.
 
 Run:  python -m benchmarks.label_build [--cache DIR] [--sets train similar novel] [--workers N]
 """
@@ -39,6 +40,9 @@ def main() -> None:
     parser.add_argument("--sets", nargs="*", default=list(DEFAULT_SETS))
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "label_build.json")
+    parser.add_argument(
+        "--fresh", action="store_true", help="build into a temporary label store (default: the cache's own)"
+    )
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     args = parser.parse_args()
     assets = AssetCache(args.cache or default_cache_root())
@@ -60,15 +64,21 @@ def main() -> None:
     sets: dict[str, dict] = {}
     objects: list[dict] = []
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp)
-        (root / "objects").symlink_to(assets.root / "objects")
+        root = assets.root
+        if args.fresh:
+            root = Path(tmp)
+            (root / "objects").symlink_to(assets.root / "objects")
         total_start = time.perf_counter()
         for name, es in built.items():
             start = time.perf_counter()
             results = build_labels(es, root, config, args.workers)
             wall = time.perf_counter() - start
             ok = [r for r in results if r.counts is not None]
-            assert not any(r.cached for r in ok), "labels were found cached in a fresh store"
+            if any(r.cached for r in ok):
+                raise SystemExit(
+                    f"labels of {name} were already in {root / 'labels'}: a cold build cannot be measured "
+                    "there; rerun with --fresh (a temporary label store beside the same assets)"
+                )
             for r in results:
                 objects.append({"set": name, "name": r.name, "seconds": round(r.seconds, 2), "valid": r.valid,
                                 "error": r.error})  # fmt: skip
