@@ -11,6 +11,7 @@ from typing import Annotated
 import tyro
 
 from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, AssetsShow
+from harness.cli.datagen_cmd import Datagen
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
 from harness.cli.run_cmd import Compare, Report, Run, View
 from harness.errors import GraspbenchError
@@ -52,6 +53,7 @@ class Labels:
 Command = (
     Annotated[Assets, tyro.conf.subcommand("assets")]
     | Annotated[Labels, tyro.conf.subcommand("labels")]
+    | Annotated[Datagen, tyro.conf.subcommand("datagen")]
     | Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[Report, tyro.conf.subcommand("report")]
     | Annotated[Compare, tyro.conf.subcommand("compare")]

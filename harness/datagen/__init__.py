@@ -1,0 +1,1 @@
+"""Simulated training and evaluation data: scenes observed as the benchmark observes them, labelled."""

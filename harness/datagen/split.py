@@ -1,0 +1,71 @@
+"""Run a split's generation over worker processes, resumably, with a manifest of what it holds."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.assets.cache import AssetCache
+from harness.assets.library import set_entries
+from harness.datagen.generate import DatagenConfig, scene_path
+from harness.datagen.plan import SceneRecipe
+from harness.errors import ConfigError
+from harness.runner.pool import WorkerPool
+
+MANIFEST = "manifest.json"
+
+
+@dataclass(frozen=True)
+class SplitResult:
+    """What one call generated: summaries of new scenes, skipped ones, and failures."""
+
+    generated: list[dict[str, Any]]
+    skipped: int
+    failed: list[str]
+
+
+def _manifest(config: DatagenConfig, recipes: list[SceneRecipe]) -> dict[str, Any]:
+    return {"config": config.to_json(), "recipes": [r.to_json() for r in recipes]}
+
+
+def run_split(
+    config: DatagenConfig,
+    out: Path,
+    workers: int,
+    cache_root: Path | None = None,
+    on_scene: Callable[[dict[str, Any]], None] | None = None,
+) -> SplitResult:
+    """Generate the split's missing scenes into `out` (a manifest there must match `config`)."""
+    cache = AssetCache(cache_root) if cache_root else AssetCache()
+    names = [e.name for e in set_entries(config.set_name, cache, config.set_seed)][: config.objects_limit]
+    recipes = config.plan.recipes(names)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = _manifest(config, recipes)
+    path = out / MANIFEST
+    if path.is_file():
+        if json.loads(path.read_text()) != json.loads(json.dumps(manifest)):
+            raise ConfigError(
+                f"{out} holds scenes of another split or config ({path}); choose another --out or delete it"
+            )
+    else:
+        path.write_text(json.dumps(manifest, indent=1))
+    todo = [r for r in recipes if not scene_path(out, r.index).is_file()]
+    generated: list[dict[str, Any]] = []
+    failed: list[str] = []
+    if todo:
+        payload = (config, out, cache_root)
+        with WorkerPool(min(workers, len(todo)), "harness.datagen.generate:build_runner", payload) as pool:
+            for finished in pool.run(todo):
+                if finished.result is None:
+                    failed.append(f"scene {finished.job.index}: worker died (exit code {finished.exitcode})")
+                    continue
+                if "error" in finished.result:
+                    failed.append(f"scene {finished.job.index}: {finished.result['error']}")
+                    continue
+                generated.append(finished.result)
+                if on_scene is not None:
+                    on_scene(finished.result)
+    return SplitResult(generated, len(recipes) - len(todo), failed)

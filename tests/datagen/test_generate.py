@@ -1,0 +1,58 @@
+"""Datagen on a reduced split: scenes stored whole, labelled, deterministic, resumable."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.datagen.generate import DatagenConfig, scene_path
+from harness.datagen.plan import SplitPlan
+from harness.datagen.split import MANIFEST, run_split
+from harness.errors import ConfigError
+from harness.labels.object_labels import LabelConfig
+from harness.perception.observation import ObservationConfig
+
+# Three scenes of the first three realworld objects, with light labels and a small cloud.
+CONFIG = DatagenConfig(
+    plan=SplitPlan(split="seen", scenes=3, seed=5, isolated_share=0.34, max_objects=3),
+    object_set="realworld",
+    observation=ObservationConfig(mode="fused", n_views=3, max_points=3000),
+    labels=LabelConfig(n_points=12),
+    objects_limit=3,
+)
+
+
+def _load(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path) as npz:
+        return {k: npz[k] for k in npz.files}
+
+
+def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: Path) -> None:
+    out = tmp_path / "seen"
+    first = run_split(CONFIG, out, workers=1)
+    assert not first.failed and len(first.generated) == 3
+    scene = _load(scene_path(out, 1))
+    spec = json.loads(str(scene["scene_json"]))
+    n_objects = len(spec["objects"])
+    assert scene["cloud_m"].dtype == np.float16 and scene["cloud_m"].shape[1] == 3
+    instance = scene["instance"]
+    assert set(np.unique(instance)) <= set(range(-1, n_objects)) and np.any(instance >= 0)
+    graspness = scene["graspness"].astype(np.float64)
+    assert np.all((graspness >= 0) & (graspness <= 1)) and np.all(graspness[instance < 0] == 0)
+    for k in range(n_objects):
+        assert len(np.unpackbits(scene[f"blocked_{k}"])) >= int(scene[f"valid_count_{k}"])
+    # An interrupted run: one scene lost, a temporary file left behind; the rerun remakes only it.
+    scene_path(out, 1).unlink()
+    (out / ".scene-dead.npz").write_bytes(b"partial")
+    second = run_split(CONFIG, out, workers=1)
+    assert second.skipped == 2 and [s["index"] for s in second.generated] == [1]
+    again = _load(scene_path(out, 1))
+    assert again.keys() == scene.keys()
+    for key, value in scene.items():
+        np.testing.assert_array_equal(again[key], value, err_msg=key)
+    with pytest.raises(ConfigError, match="another split"):
+        run_split(DatagenConfig(plan=SplitPlan(split="novel", scenes=3)), out, workers=1)
+    assert (out / MANIFEST).is_file()
