@@ -12,6 +12,7 @@ import tyro
 
 from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, AssetsShow
 from harness.cli.datagen_cmd import Datagen
+from harness.cli.eval_ap_cmd import EvalAp
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
 from harness.cli.run_cmd import Compare, Report, Run, View
 from harness.errors import GraspbenchError
@@ -54,6 +55,7 @@ Command = (
     Annotated[Assets, tyro.conf.subcommand("assets")]
     | Annotated[Labels, tyro.conf.subcommand("labels")]
     | Annotated[Datagen, tyro.conf.subcommand("datagen")]
+    | Annotated[EvalAp, tyro.conf.subcommand("eval-ap")]
     | Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[Report, tyro.conf.subcommand("report")]
     | Annotated[Compare, tyro.conf.subcommand("compare")]

@@ -14,7 +14,7 @@ import tyro
 
 from harness.datagen.generate import DatagenConfig
 from harness.datagen.plan import DEFAULT_SCENES, Split, SplitPlan
-from harness.datagen.split import run_split
+from harness.datagen.split import default_split_dir, run_split
 from harness.perception.observation import ObservationConfig
 
 
@@ -25,8 +25,6 @@ class Datagen:
     Resumable: rerun the same command after an interruption and only the missing scenes are made.
     """
 
-    out: Path
-    """Folder of the split's scenes (scene_NNNNN.npz and manifest.json)."""
     split: Split = "train"
     """train (train objects), seen (train objects, new arrangements), similar or novel."""
     set_name: Annotated[str | None, tyro.conf.arg(name="set")] = None
@@ -39,6 +37,8 @@ class Datagen:
     """Worker processes (0: all cores)."""
     noise: str = "none"
     """Depth noise model, as `graspbench run --noise` (the benchmark's default: none)."""
+    out: Path | None = None
+    """Folder of the split's scenes (default: <cache root>/datagen/<split>-seed<seed>)."""
 
     def run(self) -> int:
         plan = SplitPlan(split=self.split, scenes=self.scenes or DEFAULT_SCENES[self.split], seed=self.seed)
@@ -53,12 +53,13 @@ class Datagen:
                   f"{summary['points']} points, {summary['bytes'] / 1e3:.0f} kB, "
                   f"{sum(summary['seconds'].values()):.1f} s", flush=True)  # fmt: skip
 
-        result = run_split(config, self.out, workers, on_scene=report)
+        out = self.out or default_split_dir(self.split, self.seed)
+        result = run_split(config, out, workers, on_scene=report)
         elapsed = time.perf_counter() - start
         made = result.generated
         summary = {
             "split": self.split,
-            "out": str(self.out),
+            "out": str(out),
             "generated": len(made),
             "already_there": result.skipped,
             "failed": result.failed,

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from harness.assets.cache import AssetCache
+from harness.assets.cache import AssetCache, default_cache_root
 from harness.assets.library import set_entries
 from harness.datagen.generate import DatagenConfig, scene_path
 from harness.datagen.plan import SceneRecipe
@@ -16,6 +16,11 @@ from harness.errors import ConfigError
 from harness.runner.pool import WorkerPool
 
 MANIFEST = "manifest.json"
+
+
+def default_split_dir(split: str, seed: int) -> Path:
+    """Where a split lives unless told otherwise: `<cache root>/datagen/<split>-seed<seed>`."""
+    return default_cache_root() / "datagen" / f"{split}-seed{seed}"
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,143 @@
+"""GraspNet AP of policies over an evaluation split made by `graspbench datagen`.
+
+A policy sees each stored scene as the benchmark showed it (the fused cloud with normals, table top
+height; no depth image is stored) and plans from a generator seeded by (seed, scene index). Its
+grasps are judged against the scene's true meshes (`harness.ap.metrics`) under both protocols. The
+result holds one row per scene, policy and protocol, and the means: AP, AP0.8, AP0.4.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from harness.ap.judge import GraspArrays, scene_model
+from harness.ap.metrics import PROTOCOLS, score_scene
+from harness.assets.asset import ObjectAsset
+from harness.assets.cache import AssetCache
+from harness.assets.config import PipelineConfig
+from harness.assets.library import build_entries, set_entries
+from harness.datagen.split import MANIFEST
+from harness.errors import ConfigError
+from harness.labels.jaws import SdfField
+from harness.scene.spec import SceneSpec
+from policies import observation as keys
+from policies.base import Policy, reset_policy
+from policies.grasp import Grasp
+
+
+@dataclass(frozen=True)
+class EvalRow:
+    scene: int
+    policy: str
+    protocol: str
+    ap: float
+    ap_08: float
+    ap_04: float
+    judged: int
+    collided: int
+    plan_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        return dict(vars(self))
+
+
+def grasp_arrays(grasps: Sequence[Grasp]) -> GraspArrays:
+    """A policy's grasps as `GraspArrays` (empty arrays for no grasp)."""
+    if not grasps:
+        return GraspArrays(np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0), np.zeros(0))
+    return GraspArrays(
+        np.stack([g.translation for g in grasps]),
+        np.stack([g.rotation for g in grasps]),
+        np.array([g.width_m for g in grasps]),
+        np.array([g.depth_m for g in grasps]),
+        np.array([g.score for g in grasps]),
+    )
+
+
+def stored_observation(scene: dict[str, np.ndarray], table_top_z: float) -> dict[str, np.ndarray]:
+    """The policy's view of a stored scene: cloud, normals, mask and table height (float32)."""
+    cloud = scene["cloud_m"].astype(np.float32)
+    return {
+        keys.CLOUD: cloud,
+        keys.NORMALS: scene["normals"].astype(np.float32),
+        keys.CLOUD_MASK: np.ones(len(cloud), np.bool_),
+        keys.TABLE_TOP_Z: np.array([table_top_z], np.float32),
+    }
+
+
+def split_assets(data: Path, cache: AssetCache) -> dict[str, ObjectAsset]:
+    """The built assets of the set a datagen folder was drawn from (as its manifest records)."""
+    manifest_path = data / MANIFEST
+    if not manifest_path.is_file():
+        raise ConfigError(f"{data} has no {MANIFEST}: make the split with `graspbench datagen --out {data}`")
+    config = json.loads(manifest_path.read_text())["config"]
+    entries = set_entries(config["object_set"], cache, config["set_seed"])[: config["objects_limit"]]
+    results = build_entries(entries, PipelineConfig(), cache)
+    return {r.asset.name: r.asset for r in results if r.asset is not None}
+
+
+def evaluate_split(
+    data: Path,
+    policies: Sequence[Policy],
+    seed: int = 0,
+    cache: AssetCache | None = None,
+    on_row: Callable[[EvalRow], None] | None = None,
+) -> list[EvalRow]:
+    """Rows of every stored scene x policy x protocol, in scene order."""
+    assets = split_assets(data, cache or AssetCache())
+    files = sorted(data.glob("scene_*.npz"))
+    if not files:
+        raise ConfigError(f"{data} holds no scenes; run `graspbench datagen --out {data}` first")
+    rows: list[EvalRow] = []
+    for path in files:
+        index = int(path.stem.split("_")[1])
+        with np.load(path) as npz:
+            stored = {k: npz[k] for k in ("cloud_m", "normals", "scene_json")}
+        scene = SceneSpec.from_json(json.loads(str(stored["scene_json"])))
+        missing = sorted({o.asset for o in scene.objects} - set(assets))
+        if missing:
+            raise ConfigError(f"{path.name} holds objects {missing} that are not in the split's set")
+        model = scene_model(
+            [SdfField(assets[o.asset].sdf) for o in scene.objects],
+            [o.transform() for o in scene.objects],
+            [assets[o.asset].surface_points for o in scene.objects],
+            scene.cell.table_top_z_m,
+        )
+        observation = stored_observation(stored, scene.cell.table_top_z_m)
+        for policy in policies:
+            reset_policy(policy)
+            start = time.perf_counter()
+            grasps = policy.plan(observation, np.random.default_rng([seed, index]))
+            plan_s = time.perf_counter() - start
+            arrays = grasp_arrays(grasps)
+            for protocol in PROTOCOLS:
+                result = score_scene(model, arrays, protocol)  # type: ignore[arg-type]
+                row = EvalRow(index, policy.name, protocol, result.ap, result.ap_at(0.8), result.ap_at(0.4),
+                              len(result.labels), result.collided, plan_s)  # fmt: skip
+                rows.append(row)
+                if on_row is not None:
+                    on_row(row)
+    return rows
+
+
+def summarise(rows: Sequence[EvalRow]) -> dict[str, dict[str, dict[str, float]]]:
+    """{policy: {protocol: {AP, AP0.8, AP0.4, scenes}}}, means over scenes, in percent."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for policy in dict.fromkeys(r.policy for r in rows):
+        out[policy] = {}
+        for protocol in PROTOCOLS:
+            mine = [r for r in rows if r.policy == policy and r.protocol == protocol]
+            out[policy][protocol] = {
+                "AP": 100.0 * float(np.mean([r.ap for r in mine])),
+                "AP0.8": 100.0 * float(np.mean([r.ap_08 for r in mine])),
+                "AP0.4": 100.0 * float(np.mean([r.ap_04 for r in mine])),
+                "scenes": float(len(mine)),
+            }
+    return out
