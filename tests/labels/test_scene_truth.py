@@ -1,4 +1,4 @@
-"""Scene truth from real built assets: a pile's labels and AP model agree on the objects."""
+"""Scene truth from real built assets (two of the first seven `realworld` objects, which CI builds)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ CONFIG = LabelConfig(n_points=24)
 def test_truth_of_two_real_objects_scores_its_own_labels() -> None:
     cache = AssetCache()
     entries = [
-        e for e in set_entries("realworld", cache) if e.name in ("similar/box_001", "novel/necked_003")
+        e for e in set_entries("realworld", cache) if e.name in ("novel/blob_002", "novel/necked_003")
     ]
     assets = {r.asset.name: r.asset for r in build_entries(entries, PipelineConfig(), cache) if r.asset}
     assert len(assets) == 2
@@ -32,9 +32,9 @@ def test_truth_of_two_real_objects_scores_its_own_labels() -> None:
         objects.append(PlacedObject.from_transform(f"o{k}", name, pose))
     truth = scene_truth(SceneSpec(objects=tuple(objects)), assets, cache, CONFIG)
     assert len(truth.labels.grasps) == 2 and truth.model.points.shape[1] == 3
-    # The turned bottle (novel/necked_003, sorted first) has far more valid labels than the box.
-    g, free = truth.labels.grasps[0], ~truth.labels.blocked[0]
-    assert free.sum() > 50 and truth.labels.blocked[0].any()
+    # The necked bottle (novel/necked_003, sorted second) has many valid labels.
+    g, free = truth.labels.grasps[1], ~truth.labels.blocked[1]
+    assert free.sum() > 50 and truth.labels.blocked[1].any()
     grasps = GraspArrays(g.translation[free], g.rotation[free], g.width_m[free], g.depth_m[free], -g.mu[free])
     result = score_scene(truth.model, grasps, "balanced")
     assert result.ap > 0.3  # the object's own unblocked labels, judged by the other gripper model
