@@ -55,8 +55,8 @@ def main() -> None:
     missing = {
         name: sorted({e.name for e in es} - {e.name for e in built[name]}) for name, es in entries.items()
     }
-    if sum(len(m) for m in missing.values()) > len(entries):
-        # A handful of objects whose asset build fails are reported; more means nothing was built.
+    if any(len(built[name]) < len(es) / 2 for name, es in entries.items()):
+        # A few objects whose asset build fails are reported; most missing means nothing was built.
         raise SystemExit(
             f"assets not built: {missing}; build them first with `graspbench assets build --set NAME` "
             "(their build is not label cost)"

@@ -11,14 +11,14 @@ from harness.labels.jaws import SdfField, close_jaws, trace_first_hit
 
 RADIUS_M = 0.03
 MIN_STEP_M = 0.002
-# Regula falsi on the trilinear field puts the crossing well inside a grid cell (0.7 mm here).
+# Regula falsi on the trilinear field puts the crossing well inside a grid cell (0.9 mm here).
 CONTACT_TOLERANCE_M = 3e-4
 
 
 @pytest.fixture(scope="module")
 def sphere() -> SdfField:
-    mesh = trimesh.creation.icosphere(radius=RADIUS_M, subdivisions=5)
-    return SdfField(compute_sdf_grid(mesh, samples_longest_axis=128, padding_m=0.03))
+    mesh = trimesh.creation.icosphere(radius=RADIUS_M, subdivisions=4)
+    return SdfField(compute_sdf_grid(mesh, samples_longest_axis=96, padding_m=0.03))
 
 
 def test_jaws_meet_a_sphere_at_the_chord_ends(sphere: SdfField) -> None:
