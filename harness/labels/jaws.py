@@ -18,7 +18,7 @@ import numpy as np
 from harness.assets.sdf import SdfGrid
 
 # Bisections of a crossing's bracket (about 3 mm) before the final linear interpolation.
-REFINE_ITERATIONS = 4
+REFINE_ITERATIONS = 3
 # Where a grazing line's widened bracket holds no sign change: scan this far around it, this fine.
 GRAZING_SCAN_M = 0.004
 GRAZING_SCAN_STEP_M = 0.00025
@@ -38,6 +38,9 @@ class SdfField:
         self._origin32 = np.asarray(sdf.origin_m, np.float32)
         self._top = (self.shape - 1).astype(np.int32)
         self._strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int32)
+        v = self.values
+        # Clamped lookups never fall below the grid's border values.
+        self.border_min = float(min(v[[0, -1]].min(), v[:, [0, -1]].min(), v[:, :, [0, -1]].min()))
 
     def to_index(self, points: np.ndarray) -> np.ndarray:
         """Points (..., 3) in float32 grid-index units (node i at i)."""
@@ -73,7 +76,8 @@ class SdfField:
         return np.where(e2 > 0.0, np.sqrt(np.square(values, dtype=np.float64) + e2), values)
 
     def normal(self, points: np.ndarray) -> np.ndarray:
-        """Outward unit normals: the normalised central-difference gradient of the trilinear field."""
+        """Outward unit normals: the normalised central-difference gradient of the trilinear field
+        (on a sphere twice as accurate as the interpolant's own per-cell gradient)."""
         h = 0.5 * self.step
         grad = np.stack(
             [self.trilinear(points + h * e) - self.trilinear(points - h * e) for e in np.eye(3)],
@@ -179,14 +183,18 @@ def close_jaws(
     axis: np.ndarray,
     opening_m: np.ndarray,
     min_step_m: float,
-    right_window_m: float | None = None,
+    centring: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Close jaws opened to `opening_m` (N,) about `centre` (N, 3) along `axis` (N, 3).
 
     Returns (closed (N,) bool, s_right, s_left (N,)): the contacts are centre + s c. A line is not
-    closed when either jaw starts inside the object or the jaws meet nothing. `right_window_m`, if
-    given, stops the left jaw's walk once it is that far past the mirror image of the right contact
-    (-s_right); the caller rejects such contact pairs anyway, and the walk is the cost.
+    closed when either jaw starts inside the object or the jaws meet nothing.
+
+    `centring` (window, wide), if given, drops pairs the caller rejects anyway, before the costly
+    refinement: those with |s_right + s_left| > window unless s_right - s_left > wide (jaws
+    centred on the line within the window, or wide enough that the stroke takes any asymmetry).
+    Each walk's samples bound where refinement can put its contact, so the drop is conservative:
+    the caller's own test on the refined contacts decides every pair it could accept.
     """
     half = 0.5 * np.asarray(opening_m, np.float64)
     hit_r, in_r, out_r = trace_first_hit(field, centre, axis, half, -half, min_step_m)
@@ -196,12 +204,19 @@ def close_jaws(
     idx = np.nonzero(closed)[0]
     if len(idx) == 0:
         return closed, s_right, s_left
-    c_i, a_i = centre[idx], axis[idx]
-    s_right[idx] = refine_crossing(field, c_i, a_i, out_r[idx], in_r[idx])
-    stop = in_r[idx] if right_window_m is None else np.minimum(in_r[idx], -s_right[idx] + right_window_m)
-    hit_l, in_l, out_l = trace_first_hit(field, c_i, a_i, -half[idx], stop, min_step_m)
+    # How far refinement may move a crossing from its walk's samples (widening, grazing scan).
+    reach = _NEAREST_ERROR_CELLS * field.step + GRAZING_SCAN_M
+    r_lo, r_hi = in_r[idx] - reach, out_r[idx] + reach
+    stop = in_r[idx] if centring is None else np.minimum(in_r[idx], -r_lo + centring[0] + reach)
+    hit_l, in_l, out_l = trace_first_hit(field, centre[idx], axis[idx], -half[idx], stop, min_step_m)
     ok = hit_l & (out_l != in_l)
+    if centring is not None:
+        window, wide = centring
+        low, high = r_lo + out_l - reach, r_hi + in_l + reach  # bounds of s_right + s_left
+        nearest_sum = np.where((low <= 0.0) & (high >= 0.0), 0.0, np.minimum(np.abs(low), np.abs(high)))
+        ok &= (nearest_sum <= window) | (r_hi - (out_l - reach) > wide)
     closed[idx[~ok]] = False
     good = idx[ok]
+    s_right[good] = refine_crossing(field, centre[good], axis[good], out_r[good], in_r[good])
     s_left[good] = refine_crossing(field, centre[good], axis[good], out_l[ok], in_l[ok])
     return closed, s_right, s_left

@@ -128,10 +128,10 @@ def judge_grasps(
     approach, close = rotations[:, :, 0], rotations[:, :, 1]
     stroke = spec.max_width_m
     q = translations + (depths_m - spec.contact_h_m / 2.0)[:, None] * approach  # (N, 3)
+    # The fit test below, as close_jaws's early drop: centred within the margin, or at full stroke.
     window = config.width_margin_m + 2.0 * config.collision_tolerance_m
-    closed, s_right, s_left = close_jaws(
-        field, q, close, np.full(n, stroke), config.line_step_m, right_window_m=window
-    )
+    centring = (window, stroke - config.width_margin_m)
+    closed, s_right, s_left = close_jaws(field, q, close, np.full(n, stroke), config.line_step_m, centring)
     label = np.zeros(n)
     width = np.zeros(n)
     hits = np.nonzero(closed)[0]

@@ -112,12 +112,18 @@ def enters_field(
         if pose is not None:
             centres = (centres - pose[1]) @ pose[0]
         threshold = probe.radius_m - tolerance_m
-        near = field.beyond_grid(centres, field.nearest(centres))
+        # Beyond the grid a lookup returns a border value: it matters only above the threshold.
+        corrected = threshold + slack >= field.border_min
+        near = field.nearest(centres)
+        if corrected:
+            near = field.beyond_grid(centres, near)
         sure = np.any(near < threshold - slack, axis=1)
         unsure = ~sure & np.any(near < threshold + slack, axis=1)
         if np.any(unsure):
             k = np.nonzero(unsure)[0]
-            exact = field.beyond_grid(centres[k], field.trilinear(centres[k]))
+            exact = field.trilinear(centres[k])
+            if corrected:
+                exact = field.beyond_grid(centres[k], exact)
             sure[k] = np.any(exact < threshold, axis=1)
         hit[rows[sure]] = True
     return hit

@@ -24,7 +24,7 @@ from harness.labels.object_labels import LabelConfig, ObjectLabels, build_object
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
 
 # Bump when label code changes its output.
-LABELS_VERSION = "2"
+LABELS_VERSION = "3"
 _ARRAYS = ("points_m", "mu", "width_m", "views", "angles_rad", "depths_m")
 
 
