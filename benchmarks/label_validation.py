@@ -36,6 +36,7 @@ from harness.errors import GraspbenchError
 from harness.execution.factory import make_executor
 from harness.labels.object_labels import MU_SCALE, LabelConfig
 from harness.labels.scene_truth import scene_truth
+from harness.labels.store import labels_key
 from harness.report.stats import wilson_interval
 from harness.runner.pool import WorkerPool
 from harness.scene.build import build_mjspec, set_scene_state
@@ -196,7 +197,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=RESULTS / "label_validation.md")
     args = parser.parse_args()
     cache = AssetCache()
-    journal = args.out.with_suffix(".partial.jsonl")
+    # Rows belong to one label version: a journal per labels key.
+    journal = args.out.with_name(f"{args.out.stem}.{labels_key(LabelConfig())}.partial.jsonl")
     lines = journal.read_text().splitlines() if journal.is_file() else []
     done = {row["key"]: row for row in map(json.loads, lines)}
     jobs = plan(cache, args.seed, args.per_bin, args.piles, args.pile_objects, args.objects)

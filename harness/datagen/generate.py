@@ -38,6 +38,7 @@ from harness.labels.jaws import SdfField
 from harness.labels.object_labels import LabelConfig
 from harness.labels.scene_labels import SceneLabelConfig
 from harness.labels.scene_truth import scene_truth
+from harness.labels.store import labels_key
 from harness.perception.observation import ObservationConfig, Observer, prepare_spec
 from harness.scene.build import build_mjspec, set_scene_state
 from harness.scene.spec import SceneSpec
@@ -86,6 +87,7 @@ class DatagenConfig:
                             "max_points": o.max_points, "tsdf_voxel_m": o.tsdf_voxel_m,
                             "cloud_voxel_m": o.cloud_voxel_m},
             "labels": self.labels.key_json(),
+            "labels_key": labels_key(self.labels),
             "scene_labels": vars(self.scene_labels),
             "instance_radius_m": self.instance_radius_m,
             "objects_limit": self.objects_limit,

@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from harness.assets.cache import AssetCache, default_cache_root
-from harness.assets.library import set_entries
+from harness.assets.config import PipelineConfig
+from harness.assets.library import build_entries, set_entries
 from harness.datagen.generate import DatagenConfig, scene_path
 from harness.datagen.plan import SceneRecipe
 from harness.errors import ConfigError
@@ -45,7 +46,9 @@ def run_split(
 ) -> SplitResult:
     """Generate the split's missing scenes into `out` (a manifest there must match `config`)."""
     cache = AssetCache(cache_root) if cache_root else AssetCache()
-    names = [e.name for e in set_entries(config.set_name, cache, config.set_seed)][: config.objects_limit]
+    entries = set_entries(config.set_name, cache, config.set_seed)[: config.objects_limit]
+    # Scenes draw only objects that have an asset (a ball without a stable pose has none).
+    names = [r.asset.name for r in build_entries(entries, PipelineConfig(), cache) if r.asset is not None]
     recipes = config.plan.recipes(names)
     out.mkdir(parents=True, exist_ok=True)
     manifest = _manifest(config, recipes)
