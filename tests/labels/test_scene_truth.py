@@ -20,9 +20,7 @@ CONFIG = LabelConfig(n_points=24)
 
 def test_truth_of_two_real_objects_scores_its_own_labels() -> None:
     cache = AssetCache()
-    entries = [
-        e for e in set_entries("realworld", cache) if e.name in ("novel/blob_002", "novel/necked_003")
-    ]
+    entries = [e for e in set_entries("realworld", cache) if e.name in ("novel/blob_002", "novel/necked_003")]
     assets = {r.asset.name: r.asset for r in build_entries(entries, PipelineConfig(), cache) if r.asset}
     assert len(assets) == 2
     objects = []
