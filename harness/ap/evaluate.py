@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.ap.judge import GraspArrays, scene_model
+from harness.ap.judge import GraspArrays
 from harness.ap.metrics import PROTOCOLS, score_scene
 from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
@@ -25,7 +25,7 @@ from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
 from harness.datagen.split import MANIFEST
 from harness.errors import ConfigError
-from harness.labels.jaws import SdfField
+from harness.labels.scene_truth import scene_model_of
 from harness.scene.spec import SceneSpec
 from policies import observation as keys
 from policies.base import Policy, reset_policy
@@ -104,12 +104,7 @@ def evaluate_split(
         missing = sorted({o.asset for o in scene.objects} - set(assets))
         if missing:
             raise ConfigError(f"{path.name} holds objects {missing} that are not in the split's set")
-        model = scene_model(
-            [SdfField(assets[o.asset].sdf) for o in scene.objects],
-            [o.transform() for o in scene.objects],
-            [assets[o.asset].surface_points for o in scene.objects],
-            scene.cell.table_top_z_m,
-        )
+        model = scene_model_of(scene, assets)
         observation = stored_observation(stored, scene.cell.table_top_z_m)
         for policy in policies:
             reset_policy(policy)

@@ -19,6 +19,7 @@ import json
 import os
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -99,15 +100,15 @@ def scene_path(out: Path, index: int) -> Path:
 
 
 def cloud_instances(
-    points: np.ndarray, scene: SceneSpec, fields: dict[str, SdfField], radius_m: float
+    points: np.ndarray, scene: SceneSpec, fields: Sequence[SdfField], radius_m: float
 ) -> np.ndarray:
-    """(N,) int16 instance index (scene order) of each cloud point (N, 3), -1 for none."""
+    """(N,) int16 instance index of each cloud point (N, 3), -1 for none; `fields` in scene order."""
     best = np.full(len(points), np.inf)
     owner = np.full(len(points), -1, np.int16)
     for k, placed in enumerate(scene.objects):
         pose = placed.transform()
         local = (points - pose[:3, 3]) @ pose[:3, :3]
-        field_ = fields[placed.asset]
+        field_ = fields[k]
         distance = np.abs(field_.beyond_grid(local, field_.trilinear(local)))
         closer = distance < best
         best[closer], owner[closer] = distance[closer], k
@@ -150,8 +151,7 @@ class DatagenRunner:
         truth = scene_truth(scene, self.assets, self.cache, self.config.labels, self.config.scene_labels)
         mask = obs[keys.CLOUD_MASK]
         cloud, normals = obs[keys.CLOUD][mask].astype(np.float64), obs[keys.NORMALS][mask]
-        fields = {o.asset: SdfField(self.assets[o.asset].sdf) for o in scene.objects}
-        instance = cloud_instances(cloud, scene, fields, self.config.instance_radius_m)
+        instance = cloud_instances(cloud, scene, truth.model.fields, self.config.instance_radius_m)
         graspness = truth.labels.transfer_graspness(cloud, instance, self.config.scene_labels)
         labelled = time.perf_counter()
         arrays: dict[str, np.ndarray] = {

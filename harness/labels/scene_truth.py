@@ -43,11 +43,18 @@ def scene_truth(
     fields = {n: SdfField(assets[n].sdf) for n in names}
     labels = {n: object_labels(assets[n], cache, label_config)[0] for n in names}
     world = scene_labels(scene, labels, fields, scene_config)
+    return SceneTruth(world, scene_model_of(scene, assets, fields))
+
+
+def scene_model_of(
+    scene: SceneSpec, assets: Mapping[str, ObjectAsset], fields: Mapping[str, SdfField] | None = None
+) -> SceneModel:
+    """The AP's model of `scene` (fields in scene order), reusing `fields` by asset name if given."""
     placed = scene.objects
-    model = scene_model(
-        [fields[o.asset] for o in placed],
+    by_name = fields or {o.asset: SdfField(assets[o.asset].sdf) for o in placed}
+    return scene_model(
+        [by_name[o.asset] for o in placed],
         [o.transform() for o in placed],
         [assets[o.asset].surface_points for o in placed],
         scene.cell.table_top_z_m,
     )
-    return SceneTruth(world, model)
