@@ -8,9 +8,11 @@ within `instance_radius_m` of an object and nearer to it than to the table; else
 graspness by nearest-label transfer. Scene labels store, per object, which of its valid object
 labels the scene blocks (packed bits); the object labels themselves stay in the label cache.
 
-A scene is written to `scene_NNNNN.npz` through a temporary file and an atomic rename, so a killed
-run leaves only whole scenes, and a rerun generates exactly the missing ones: every draw comes from
-the scene's own seed, so the output does not depend on the worker count or on interruptions.
+A recipe whose layout fails is redrawn with fewer objects (`harness.datagen.draw`); what was
+dropped is stored in the scene and the manifest. A scene is written to `scene_NNNNN.npz` through
+a temporary file and an atomic rename, so a killed run leaves only whole scenes, and a rerun
+generates exactly the missing ones: every draw comes from the scene's own seed, so the output does
+not depend on the worker count or on interruptions.
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
+from harness.datagen.draw import draw_recipe
 from harness.datagen.plan import SPLIT_SETS, SceneRecipe, SplitPlan
 from harness.env.config import EnvConfig
-from harness.env.scenes import draw_scene
 from harness.errors import ConfigError, GraspbenchError
 from harness.labels.jaws import SdfField
 from harness.labels.object_labels import LabelConfig
@@ -132,7 +134,7 @@ class DatagenRunner:
 
     def run(self, recipe: SceneRecipe) -> dict[str, Any]:
         """Generate and store one scene; a scene already stored is skipped. Returns its summary, or
-        {"index", "error"} when the scene cannot be made (a pile that never settles)."""
+        {"index", "error"} when the scene cannot be made even with one object."""
         path = scene_path(self.out, recipe.index)
         if path.is_file():
             return {"index": recipe.index, "skipped": True}
@@ -143,8 +145,8 @@ class DatagenRunner:
 
     def _generate(self, recipe: SceneRecipe, path: Path) -> dict[str, Any]:
         start = time.perf_counter()
-        objects = [self.assets[name] for name in recipe.objects]
-        scene = draw_scene(recipe.kind, objects, recipe.pose_index, recipe.seed, self.env)
+        drawn_scene = draw_recipe(recipe, self.assets, self.env)
+        scene = drawn_scene.scene
         drawn = time.perf_counter()
         obs = self._observe(scene, np.random.default_rng([recipe.seed, 1]))
         observed = time.perf_counter()
@@ -157,6 +159,7 @@ class DatagenRunner:
         arrays: dict[str, np.ndarray] = {
             "scene_json": np.array(json.dumps(scene.to_json())),
             "recipe_json": np.array(json.dumps(recipe.to_json())),
+            "redraw_json": np.array(json.dumps(drawn_scene.redraw_json())),
             "cloud_m": cloud.astype(np.float16),
             "normals": normals.astype(np.float16),
             "instance": instance,
@@ -169,7 +172,8 @@ class DatagenRunner:
         return {
             "index": recipe.index,
             "kind": recipe.kind,
-            "objects": len(recipe.objects),
+            "objects": len(scene.objects),
+            **({"redraw": drawn_scene.redraw_json()} if drawn_scene.dropped else {}),
             "points": len(cloud),
             "bytes": path.stat().st_size,
             "seconds": {"scene": drawn - start, "observe": observed - drawn, "labels": labelled - observed},

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +35,14 @@ class SplitResult:
 
 
 def _manifest(config: DatagenConfig, recipes: list[SceneRecipe]) -> dict[str, Any]:
+    """What the split is: its config and recipes (`redrawn` is added as scenes are made)."""
     return {"config": config.to_json(), "recipes": [r.to_json() for r in recipes]}
+
+
+def _write_json(path: Path, value: dict[str, Any]) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(value, indent=1))
+    os.replace(tmp, path)
 
 
 def run_split(
@@ -44,7 +52,10 @@ def run_split(
     cache_root: Path | None = None,
     on_scene: Callable[[dict[str, Any]], None] | None = None,
 ) -> SplitResult:
-    """Generate the split's missing scenes into `out` (a manifest there must match `config`)."""
+    """Generate the split's missing scenes into `out` (a manifest there must match `config`).
+
+    The manifest's `redrawn` maps a scene index to the objects its recipe lost to make it fit.
+    """
     cache = AssetCache(cache_root) if cache_root else AssetCache()
     entries = set_entries(config.set_name, cache, config.set_seed)[: config.objects_limit]
     # Scenes draw only objects that have an asset (a ball without a stable pose has none).
@@ -54,12 +65,15 @@ def run_split(
     manifest = _manifest(config, recipes)
     path = out / MANIFEST
     if path.is_file():
-        if json.loads(path.read_text()) != json.loads(json.dumps(manifest)):
+        stored = json.loads(path.read_text())
+        if {k: stored.get(k) for k in manifest} != json.loads(json.dumps(manifest)):
             raise ConfigError(
                 f"{out} holds scenes of another split or config ({path}); choose another --out or delete it"
             )
+        manifest["redrawn"] = stored.get("redrawn", {})
     else:
-        path.write_text(json.dumps(manifest, indent=1))
+        manifest["redrawn"] = {}
+        _write_json(path, manifest)
     todo = [r for r in recipes if not scene_path(out, r.index).is_file()]
     generated: list[dict[str, Any]] = []
     failed: list[str] = []
@@ -74,6 +88,9 @@ def run_split(
                     failed.append(f"scene {finished.job.index}: {finished.result['error']}")
                     continue
                 generated.append(finished.result)
+                if "redraw" in finished.result:
+                    manifest["redrawn"][str(finished.job.index)] = finished.result["redraw"]
+                    _write_json(path, manifest)
                 if on_scene is not None:
                     on_scene(finished.result)
     return SplitResult(generated, len(recipes) - len(todo), failed)

@@ -34,18 +34,21 @@ def draw_scene(
 
     Isolated scenes rest `objects[0]` in stable pose `pose_index` (modulo its pose count). A
     placement that fails (a pile that does not settle in the workspace) is redrawn from the same
-    stream, up to `env.max_scene_draws` times; then SceneError.
+    stream, up to `env.max_scene_draws` times; then SceneError (naming the last draw's culprit).
     """
     if kind not in SCENE_KINDS:
         raise ConfigError(f"unknown scene kind {kind!r}; valid: {', '.join(SCENE_KINDS)}")
     rng = np.random.default_rng(seed)
-    errors: list[str] = []
+    errors: list[SceneError] = []
     for _ in range(env.max_scene_draws):
         try:
             return _place(kind, objects, pose_index, seed, env, rng)
         except SceneError as exc:
-            errors.append(str(exc))
-    raise SceneError(f"no {kind} scene (seed {seed}) in {env.max_scene_draws} draws: {errors[-1]}")
+            errors.append(exc)
+    raise SceneError(
+        f"no {kind} scene (seed {seed}) in {env.max_scene_draws} draws: {errors[-1]}",
+        culprit=errors[-1].culprit,
+    )
 
 
 def _place(

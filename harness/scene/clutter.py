@@ -145,7 +145,8 @@ def pile_scene(
         else:
             raise SceneError(
                 f"pile: could not drop {asset.name!r} into the workspace in {cfg.max_attempts_per_object} "
-                f"attempts ({'; '.join(failures)}); enlarge the Cell or lower drop_region_fraction"
+                f"attempts ({'; '.join(failures)}); enlarge the Cell or lower drop_region_fraction",
+                culprit=asset.name,
             )
     return SceneSpec(objects=tuple(placed), robot=robot, cell=cell, seed=seed)
 
@@ -210,7 +211,8 @@ def packed_scene(
         else:
             raise SceneError(
                 f"packed: no free spot for {asset.name!r} after {cfg.max_attempts_per_object} attempts "
-                f"with {len(placed)} objects placed; use fewer or smaller objects or a larger Cell"
+                f"with {len(placed)} objects placed; use fewer or smaller objects or a larger Cell",
+                culprit=asset.name,
             )
     outcome = settle_objects(placed, by_name, cell, options)
     drift = [

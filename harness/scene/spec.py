@@ -26,7 +26,15 @@ POSE_TOLERANCE = 1e-6
 
 
 class SceneError(GraspbenchError):
-    """A scene cannot be generated or built (bad layout, objects that do not fit, missing assets)."""
+    """A scene cannot be generated or built (bad layout, objects that do not fit, missing assets).
+
+    `culprit` names the asset a layout failed on, when one did (the object with no free spot, the
+    one that left the workspace), so a caller can redraw without it.
+    """
+
+    def __init__(self, message: str, culprit: str | None = None) -> None:
+        super().__init__(message)
+        self.culprit = culprit
 
 
 class SceneAsset(Protocol):

@@ -1,11 +1,11 @@
-"""Env test fixtures: tiny assets (see env_assets), a small observation, and skips naming the
+"""Env test fixtures: tiny assets (see tests/tiny_assets.py), a small observation, and skips naming the
 reason where GL or the Menagerie models are missing."""
 
 from __future__ import annotations
 
 import pytest
 import trimesh
-from env_assets import CUBE_M, TinyAsset, tiny_asset
+from tiny_assets import CUBE_M, TinyAsset, tiny_asset
 
 from harness.errors import MenagerieError
 from harness.perception.camera import CameraIntrinsics

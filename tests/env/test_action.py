@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from env_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 from harness.env.action import TargetFinder
 from harness.env.config import EnvConfig

@@ -7,9 +7,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-from env_assets import CUBE_M, TinyAsset
 from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env, data_equivalence
+from tiny_assets import CUBE_M, TinyAsset
 
 import harness.env
 from harness.env.config import EnvConfig

@@ -8,7 +8,7 @@ import warnings
 
 import gymnasium as gym
 import pytest
-from env_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 import harness.env
 from harness.env.config import EnvConfig

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import gymnasium as gym
 import pytest
-from env_assets import TinyAsset
 from gymnasium.utils.env_checker import data_equivalence
+from tiny_assets import TinyAsset
 
 import harness.env
 from harness.env.config import EnvConfig

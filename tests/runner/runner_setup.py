@@ -11,7 +11,7 @@ from harness.runner.run import RunConfig
 from harness.store import TrialRecord
 
 HERE = Path(__file__).resolve().parent
-PATHS = (str(HERE), str(HERE.parent / "env"))
+PATHS = (str(HERE), str(HERE.parent))
 """Folders holding the test policies and the tiny env assets (on sys.path and PYTHONPATH)."""
 POLICY = "runner_policies:TopDown"
 SMALL_VIEW = ObservationConfig(mode="fused", intrinsics=CameraIntrinsics.from_fovy(45.0, 160, 120), n_views=3)
@@ -19,7 +19,7 @@ SMALL_VIEW = ObservationConfig(mode="fused", intrinsics=CameraIntrinsics.from_fo
 
 def boxes(count: int = 3) -> tuple:
     import trimesh  # noqa: PLC0415
-    from env_assets import tiny_asset  # noqa: PLC0415  # pyright: ignore[reportMissingImports]
+    from tiny_assets import tiny_asset  # noqa: PLC0415  # pyright: ignore[reportMissingImports]
 
     return tuple(
         tiny_asset(f"box_{i}", trimesh.creation.box((0.05, 0.05, 0.05 + 0.01 * i))) for i in range(count)

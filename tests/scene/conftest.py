@@ -1,10 +1,10 @@
-"""Fixtures for scene tests: tiny assets (see scene_assets) and the Menagerie check."""
+"""Fixtures for scene tests: tiny assets (see tests/tiny_assets.py) and the Menagerie check."""
 
 from __future__ import annotations
 
 import pytest
 import trimesh
-from scene_assets import TinyAsset, tiny_asset
+from tiny_assets import TinyAsset, tiny_asset
 
 from harness.errors import MenagerieError
 from harness.sim.robot import ROBOTIQ_ENTRY, ROBOTIQ_ROBOT, UR10E_ENTRY, UR10E_ROBOT, load_menagerie

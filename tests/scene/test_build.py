@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from scene_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 from harness.scene.build import HOME_KEY, build_mjspec, compile_scene, robot_handles
 from harness.scene.isolated import isolated_scene

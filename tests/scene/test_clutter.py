@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from scene_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 from harness.scene.build import compile_scene
 from harness.scene.clutter import PackedConfig, packed_scene, pile_scene, upright_pose_index

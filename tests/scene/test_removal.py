@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from scene_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 from harness.scene.build import compile_scene, object_qpos_address
 from harness.scene.removal import remove_and_resettle, resettle

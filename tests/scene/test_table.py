@@ -8,7 +8,7 @@ import mink
 import mujoco
 import numpy as np
 import pytest
-from scene_assets import TinyAsset
+from tiny_assets import TinyAsset
 
 from harness.scene.build import compile_scene, robot_handles
 from harness.scene.settle import settle_objects

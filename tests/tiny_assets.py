@@ -1,4 +1,5 @@
-"""Tiny convex assets for env tests: one hull each, stable poses confirmed in MuJoCo."""
+"""Tiny hand-made assets for scene, env, runner and datagen tests: convex primitives as their own
+single hull, stable poses confirmed in MuJoCo."""
 
 from __future__ import annotations
 
@@ -26,9 +27,10 @@ class TinyAsset:
     stable_poses: tuple[StablePose, ...]
 
 
-def tiny_asset(name: str, mesh: trimesh.Trimesh) -> TinyAsset:
+def tiny_asset(name: str, mesh: trimesh.Trimesh, *, max_poses: int = 3) -> TinyAsset:
+    """A convex mesh as a one-hull asset, with stable poses confirmed in MuJoCo."""
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     hulls: tuple[Hull, ...] = ((vertices, np.asarray(mesh.faces)),)
     physics = mass_properties(mesh, name, density_kg_m3=DENSITY_KG_M3)
-    poses = find_stable_poses(mesh, hulls, physics, source=name, max_poses=3)
+    poses = find_stable_poses(mesh, hulls, physics, source=name, max_poses=max_poses)
     return TinyAsset(name, vertices, hulls, physics, poses)
