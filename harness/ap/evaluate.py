@@ -23,7 +23,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
-from harness.datagen.split import MANIFEST
+from harness.datagen.split import MANIFEST, stored_scenes
 from harness.errors import ConfigError
 from harness.labels.scene_truth import scene_model_of
 from harness.scene.spec import SceneSpec
@@ -74,10 +74,7 @@ def stored_observation(scene: dict[str, np.ndarray], table_top_z: float) -> dict
 
 def split_assets(data: Path, cache: AssetCache) -> dict[str, ObjectAsset]:
     """The built assets of the set a datagen folder was drawn from (as its manifest records)."""
-    manifest_path = data / MANIFEST
-    if not manifest_path.is_file():
-        raise ConfigError(f"{data} has no {MANIFEST}: make the split with `graspbench datagen --out {data}`")
-    config = json.loads(manifest_path.read_text())["config"]
+    config = json.loads((data / MANIFEST).read_text())["config"]
     entries = set_entries(config["object_set"], cache, config["set_seed"])[: config["objects_limit"]]
     results = build_entries(entries, PipelineConfig(), cache)
     return {r.asset.name: r.asset for r in results if r.asset is not None}
@@ -90,11 +87,9 @@ def evaluate_split(
     cache: AssetCache | None = None,
     on_row: Callable[[EvalRow], None] | None = None,
 ) -> list[EvalRow]:
-    """Rows of every stored scene x policy x protocol, in scene order."""
+    """Rows of every scene x policy x protocol, in scene order (a split missing scenes is refused)."""
+    files = stored_scenes(data)
     assets = split_assets(data, cache or AssetCache())
-    files = sorted(data.glob("scene_*.npz"))
-    if not files:
-        raise ConfigError(f"{data} holds no scenes; run `graspbench datagen --out {data}` first")
     rows: list[EvalRow] = []
     for path in files:
         index = int(path.stem.split("_")[1])

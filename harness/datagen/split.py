@@ -39,6 +39,22 @@ def _manifest(config: DatagenConfig, recipes: list[SceneRecipe]) -> dict[str, An
     return {"config": config.to_json(), "recipes": [r.to_json() for r in recipes]}
 
 
+def stored_scenes(out: Path) -> list[Path]:
+    """Every scene file of a finished split, in index order; ConfigError when the split is not whole."""
+    path = out / MANIFEST
+    if not path.is_file():
+        raise ConfigError(f"{out} has no {MANIFEST}: make the split with `graspbench datagen --out {out}`")
+    recipes = json.loads(path.read_text())["recipes"]
+    paths = [scene_path(out, r["index"]) for r in recipes]
+    missing = [r["index"] for r, p in zip(recipes, paths, strict=True) if not p.is_file()]
+    if missing:
+        raise ConfigError(
+            f"{out} lacks {len(missing)} of its {len(recipes)} scenes ({missing[:10]}); rerun the "
+            "`graspbench datagen` command that made it (it makes only the missing ones)"
+        )
+    return paths
+
+
 def _write_json(path: Path, value: dict[str, Any]) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(value, indent=1))

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from harness.ap.evaluate import evaluate_split, summarise
-from harness.datagen.generate import DatagenConfig
+from harness.datagen.generate import DatagenConfig, scene_path
 from harness.datagen.plan import SplitPlan
 from harness.datagen.split import run_split
 from harness.errors import ConfigError
@@ -35,3 +35,7 @@ def test_policies_get_both_protocols_per_scene_and_random_scores_near_zero(tmp_p
     assert all(0.0 <= r.ap <= 1.0 for r in rows)
     with pytest.raises(ConfigError, match=r"no manifest\.json"):
         evaluate_split(tmp_path / "nothing", [get_policy("random")])
+    # A split with a scene missing is refused, not averaged over fewer scenes.
+    scene_path(out, 1).unlink()
+    with pytest.raises(ConfigError, match=r"lacks 1 of its 2 scenes \(\[1\]\)"):
+        evaluate_split(out, [get_policy("random")])

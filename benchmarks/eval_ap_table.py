@@ -1,0 +1,81 @@
+"""The GraspNet AP table of policies on the evaluation splits, as `graspbench eval-ap` computes it.
+
+For each split (made first by `python -m benchmarks.datagen_splits` or `graspbench datagen`),
+evaluates the policies on every stored scene and writes the per-scene rows to
+benchmarks/results/eval_ap_<split>.jsonl and the table (both protocols, AP, AP0.8, AP0.4, and the
+mean planning time) to benchmarks/results/eval_ap.md, with the machine and the commands.
+
+Run:  python -m benchmarks.eval_ap_table [--policies antipodal random] [--splits seen similar novel]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+
+from benchmarks.machine import machine_info
+from harness.ap.evaluate import EvalRow, evaluate_split, summarise
+from harness.ap.metrics import PROTOCOLS
+from harness.datagen.split import default_split_dir
+from policies.registry import get_policy
+
+RESULTS = Path(__file__).parent / "results"
+EVAL_SPLITS = ("seen", "similar", "novel")
+
+
+def table(by_split: dict[str, list[EvalRow]], policies: list[str], machine: dict) -> str:
+    """The markdown report."""
+    names = " ".join(policies)
+    lines = [
+        "# GraspNet AP on the evaluation splits",
+        "",
+        f"Commands: `python -m benchmarks.datagen_splits --splits {' '.join(by_split)}`, then "
+        f"`python -m benchmarks.eval_ap_table --policies {names} --splits {' '.join(by_split)}` "
+        f"(per split the same as `graspbench eval-ap --policies {names} --split SPLIT`).",
+        "",
+        f"Machine: {machine['cpu']}, {machine['cores']} cores.",
+        "",
+        "AP in percent, mean over the split's scenes. Standard: top 10 per object, then the top 50 of "
+        "the scene; object-balanced (the authors' evaluate.py): top 5 per object. Grasps judged on the "
+        "true meshes (docs/labels.md, GraspNet AP).",
+        "",
+        "| split | scenes | policy | standard AP | AP0.8 | AP0.4 | balanced AP | AP0.8 | AP0.4 | plan s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for split, rows in by_split.items():
+        summary = summarise(rows)
+        for policy, by in summary.items():
+            st, ba = by[PROTOCOLS[0]], by[PROTOCOLS[1]]
+            mine = [r.plan_s for r in rows if r.policy == policy and r.protocol == PROTOCOLS[0]]
+            plan = statistics.mean(mine)
+            lines.append(
+                f"| {split} | {int(st['scenes'])} | {policy} | {st['AP']:.2f} | {st['AP0.8']:.2f} | "
+                f"{st['AP0.4']:.2f} | {ba['AP']:.2f} | {ba['AP0.8']:.2f} | {ba['AP0.4']:.2f} | {plan:.2f} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    formatter = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
+    parser.add_argument("--policies", nargs="*", default=["antipodal", "random"])
+    parser.add_argument("--splits", nargs="*", default=list(EVAL_SPLITS), choices=EVAL_SPLITS)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    policies = [get_policy(name) for name in args.policies]
+    by_split: dict[str, list[EvalRow]] = {}
+    for split in args.splits:
+        rows = evaluate_split(default_split_dir(split, args.seed), policies, args.seed)
+        with (RESULTS / f"eval_ap_{split}.jsonl").open("w") as fh:
+            fh.writelines(json.dumps(r.to_json()) + "\n" for r in rows)
+        by_split[split] = rows
+        print(json.dumps({split: summarise(rows)}), flush=True)
+    report = table(by_split, args.policies, machine_info())
+    (RESULTS / "eval_ap.md").write_text(report)
+    print(report)
+
+
+if __name__ == "__main__":
+    main()
