@@ -1,0 +1,122 @@
+"""The 6-DoF grasp detector (method facts 3.2): graspable points, seeds, approach, cylinder grasps.
+
+Per point: objectness (2 logits) and graspness. Seeds: object points with graspness above the
+threshold, spread by farthest-point sampling. Per seed: a regressed view vector v (approach = -v),
+four cylinders along the approach (radius r_i, reaching hmax = depth i), a fused feature, and per
+depth a score, the in-plane angle as (sin 2a, cos 2a) and a width. The authors' operation head is
+applied per (seed, depth) to features repeated over depths; here it reads the fused seed feature
+and emits all depths at once (the same information, one pass). The tolerance head is not built:
+no loss or decode step of the method uses it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from policies.learned.backbone import PointVoxelBackbone, shared_mlp
+from policies.learned.config import NETWORK_MAX_WIDTH_M, DetectorConfig
+from policies.learned.grouping import crop_prefixes, cylinder_crop, farthest_point_sample
+from policies.learned.rotation import approach_angle_to_matrix
+
+# Operation-head outputs per depth: score, sin 2a, cos 2a, width.
+_OPERATION = 4
+
+
+@dataclass
+class DetectorOutput:
+    """What one forward pass predicts, B clouds of N points, M seeds, D depths.
+
+    objectness (B, 2, N) logits; graspness (B, N); seed_index (B, M) into the input points;
+    seed_xyz (B, M, 3); seed_graspness (B, M); view (B, M, 3) the regressed view vector;
+    crop_rotation (B, M, 3, 3) the frame the cylinders were cut in; score, sin2, cos2, width
+    (B, M, D), width in metres (sigmoid x 0.1).
+    """
+
+    objectness: torch.Tensor
+    graspness: torch.Tensor
+    seed_index: torch.Tensor
+    seed_xyz: torch.Tensor
+    seed_graspness: torch.Tensor
+    view: torch.Tensor
+    crop_rotation: torch.Tensor
+    score: torch.Tensor
+    sin2: torch.Tensor
+    cos2: torch.Tensor
+    width: torch.Tensor
+
+    @property
+    def angle(self) -> torch.Tensor:
+        """(B, M, D) in-plane angle in [0, pi): atan2(sin 2a, cos 2a) / 2."""
+        return torch.remainder(0.5 * torch.atan2(self.sin2, self.cos2), torch.pi)
+
+
+def _head(cin: int, hidden: tuple[int, ...], cout: int) -> nn.Sequential:
+    return nn.Sequential(shared_mlp((cin, *hidden)), nn.Conv1d(hidden[-1], cout, 1))
+
+
+class GraspDetector(nn.Module):
+    """points (B, N, 3) and normals (B, N, 3), in random order -> `DetectorOutput`."""
+
+    def __init__(self, config: DetectorConfig | None = None) -> None:
+        super().__init__()
+        cfg = self.config = config or DetectorConfig()
+        f = cfg.feature_dim
+        self.backbone = PointVoxelBackbone(cfg)
+        self.graspable = _head(f, (f,), 3)
+        self.approach = _head(f, (f,), 3)
+        self.crops = nn.ModuleList(shared_mlp((3, *cfg.crop_mlp), dims=2) for _ in cfg.crop_radii_m)
+        self.crop_fuse = nn.Conv1d(len(cfg.crop_radii_m) * cfg.crop_mlp[-1], f, 1)
+        self.gate = nn.Sequential(nn.Conv1d(f, f, 1), nn.Sigmoid())
+        self.operation = _head(f, (128, 128), _OPERATION * len(cfg.depths_m))
+
+    def seeds(self, points: torch.Tensor, objectness: torch.Tensor, graspness: torch.Tensor) -> torch.Tensor:
+        """(B, M) seed indices: FPS over graspable object points (all object points, or all points,
+        where too few pass)."""
+        is_object = objectness.argmax(dim=1) == 1
+        graspable = is_object & (graspness > self.config.graspness_threshold)
+        return farthest_point_sample(points, graspable, self.config.n_seeds, self.config.fps_pool)
+
+    def forward(
+        self, points: torch.Tensor, normals: torch.Tensor, crop_views: torch.Tensor | None = None
+    ) -> DetectorOutput:
+        """`crop_views` (B, M, 3), in training: cut the cylinders along these view vectors (the
+        matched template views, as the authors do) instead of the predicted ones."""
+        cfg = self.config
+        features = self.backbone(points, normals)  # (B, F, N)
+        graspable = self.graspable(features)
+        objectness, graspness = graspable[:, :2], graspable[:, 2]
+        seed_index = self.seeds(points.detach(), objectness.detach(), graspness.detach())
+        b, m = seed_index.shape
+        gather = seed_index[:, None, :].expand(-1, features.shape[1], -1)
+        seed_features = torch.gather(features, 2, gather)  # (B, F, M)
+        seed_xyz = torch.gather(points, 1, seed_index[..., None].expand(-1, -1, 3))
+        view = self.approach(seed_features).transpose(1, 2)  # (B, M, 3)
+        along = (crop_views if crop_views is not None else view).detach()
+        rotation = approach_angle_to_matrix(-along, torch.zeros_like(along[..., 0]))
+        pooled = []
+        prefixes = crop_prefixes(points.shape[1], cfg.crop_radii_m, cfg.crop_prefix_factor)
+        sq_distance = torch.cdist(seed_xyz.detach(), points[:, : max(prefixes)].detach()).square()
+        for mlp, radius, depth, prefix in zip(
+            self.crops, cfg.crop_radii_m, cfg.depths_m, prefixes, strict=True
+        ):
+            crop = cylinder_crop(points, seed_xyz, rotation, sq_distance, radius, cfg.crop_hmin_m, depth,
+                                 cfg.crop_samples, cfg.crop_candidates, prefix)  # fmt: skip
+            pooled.append(mlp(crop.permute(0, 3, 1, 2)).amax(dim=3))  # (B, C, M)
+        fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
+        ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)
+        return DetectorOutput(
+            objectness=objectness,
+            graspness=graspness,
+            seed_index=seed_index,
+            seed_xyz=seed_xyz,
+            seed_graspness=torch.gather(graspness, 1, seed_index),
+            view=view,
+            crop_rotation=rotation,
+            score=ops[..., 0],
+            sin2=torch.tanh(ops[..., 1]),
+            cos2=torch.tanh(ops[..., 2]),
+            width=torch.sigmoid(ops[..., 3]) * NETWORK_MAX_WIDTH_M,
+        )
