@@ -53,6 +53,20 @@ class DetectorOutput:
         return torch.remainder(0.5 * torch.atan2(self.sin2, self.cos2), torch.pi)
 
 
+@dataclass
+class SeedStage:
+    """The first stage's results: the input points (B, N, 3), objectness (B, 2, N), graspness
+    (B, N), seed_index (B, M), seed_xyz (B, M, 3), seed_features (B, F, M) and view (B, M, 3)."""
+
+    points: torch.Tensor
+    objectness: torch.Tensor
+    graspness: torch.Tensor
+    seed_index: torch.Tensor
+    seed_xyz: torch.Tensor
+    seed_features: torch.Tensor
+    view: torch.Tensor
+
+
 def _head(cin: int, hidden: tuple[int, ...], cout: int) -> nn.Sequential:
     return nn.Sequential(shared_mlp((cin, *hidden)), nn.Conv1d(hidden[-1], cout, 1))
 
@@ -79,22 +93,25 @@ class GraspDetector(nn.Module):
         graspable = is_object & (graspness > self.config.graspness_threshold)
         return farthest_point_sample(points, graspable, self.config.n_seeds, self.config.fps_pool)
 
-    def forward(
-        self, points: torch.Tensor, normals: torch.Tensor, crop_views: torch.Tensor | None = None
-    ) -> DetectorOutput:
-        """`crop_views` (B, M, 3), in training: cut the cylinders along these view vectors (the
-        matched template views, as the authors do) instead of the predicted ones."""
-        cfg = self.config
+    def seed_stage(self, points: torch.Tensor, normals: torch.Tensor) -> SeedStage:
+        """Backbone, graspable head, seeds and their regressed views."""
         features = self.backbone(points, normals)  # (B, F, N)
         graspable = self.graspable(features)
         objectness, graspness = graspable[:, :2], graspable[:, 2]
         seed_index = self.seeds(points.detach(), objectness.detach(), graspness.detach())
-        b, m = seed_index.shape
         gather = seed_index[:, None, :].expand(-1, features.shape[1], -1)
         seed_features = torch.gather(features, 2, gather)  # (B, F, M)
         seed_xyz = torch.gather(points, 1, seed_index[..., None].expand(-1, -1, 3))
         view = self.approach(seed_features).transpose(1, 2)  # (B, M, 3)
-        along = (crop_views if crop_views is not None else view).detach()
+        return SeedStage(points, objectness, graspness, seed_index, seed_xyz, seed_features, view)
+
+    def grasp_stage(self, stage: SeedStage, crop_views: torch.Tensor | None = None) -> DetectorOutput:
+        """Cylinders along `crop_views` (B, M, 3) (training: the matched template views, as the
+        authors do) or along the predicted views, and the per-depth operation head."""
+        cfg = self.config
+        points, seed_xyz, seed_features = stage.points, stage.seed_xyz, stage.seed_features
+        b, m = stage.seed_index.shape
+        along = (crop_views if crop_views is not None else stage.view).detach()
         rotation = approach_angle_to_matrix(-along, torch.zeros_like(along[..., 0]))
         pooled = []
         prefixes = crop_prefixes(points.shape[1], cfg.crop_radii_m, cfg.crop_prefix_factor)
@@ -108,15 +125,21 @@ class GraspDetector(nn.Module):
         fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
         ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)
         return DetectorOutput(
-            objectness=objectness,
-            graspness=graspness,
-            seed_index=seed_index,
+            objectness=stage.objectness,
+            graspness=stage.graspness,
+            seed_index=stage.seed_index,
             seed_xyz=seed_xyz,
-            seed_graspness=torch.gather(graspness, 1, seed_index),
-            view=view,
+            seed_graspness=torch.gather(stage.graspness, 1, stage.seed_index),
+            view=stage.view,
             crop_rotation=rotation,
             score=ops[..., 0],
             sin2=torch.tanh(ops[..., 1]),
             cos2=torch.tanh(ops[..., 2]),
             width=torch.sigmoid(ops[..., 3]) * NETWORK_MAX_WIDTH_M,
         )
+
+    def forward(
+        self, points: torch.Tensor, normals: torch.Tensor, crop_views: torch.Tensor | None = None
+    ) -> DetectorOutput:
+        """Both stages; `crop_views` as `grasp_stage` (it must match the seeds this pass picks)."""
+        return self.grasp_stage(self.seed_stage(points, normals), crop_views)
