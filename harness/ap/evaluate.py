@@ -19,11 +19,8 @@ import numpy as np
 
 from harness.ap.judge import GraspArrays
 from harness.ap.metrics import PROTOCOLS, score_scene
-from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
-from harness.assets.config import PipelineConfig
-from harness.assets.library import build_entries, set_entries
-from harness.datagen.split import MANIFEST, stored_scenes
+from harness.datagen.split import split_assets, stored_scenes
 from harness.errors import ConfigError
 from harness.labels.scene_truth import scene_model_of
 from harness.scene.spec import SceneSpec
@@ -70,14 +67,6 @@ def stored_observation(scene: dict[str, np.ndarray], table_top_z: float) -> dict
         keys.CLOUD_MASK: np.ones(len(cloud), np.bool_),
         keys.TABLE_TOP_Z: np.array([table_top_z], np.float32),
     }
-
-
-def split_assets(data: Path, cache: AssetCache) -> dict[str, ObjectAsset]:
-    """The built assets of the set a datagen folder was drawn from (as its manifest records)."""
-    config = json.loads((data / MANIFEST).read_text())["config"]
-    entries = set_entries(config["object_set"], cache, config["set_seed"])[: config["objects_limit"]]
-    results = build_entries(entries, PipelineConfig(), cache)
-    return {r.asset.name: r.asset for r in results if r.asset is not None}
 
 
 def evaluate_split(

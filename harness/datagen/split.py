@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache, default_cache_root
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
@@ -53,6 +54,15 @@ def stored_scenes(out: Path) -> list[Path]:
             "`graspbench datagen` command that made it (it makes only the missing ones)"
         )
     return paths
+
+
+def split_assets(out: Path, cache: AssetCache) -> dict[str, ObjectAsset]:
+    """The built assets of the set a split was drawn from (as its manifest records), by name."""
+    config = json.loads((out / MANIFEST).read_text())["config"]
+    entries = set_entries(config["object_set"], cache, config["set_seed"])[: config["objects_limit"]]
+    return {
+        r.asset.name: r.asset for r in build_entries(entries, PipelineConfig(), cache) if r.asset is not None
+    }
 
 
 def _write_json(path: Path, value: dict[str, Any]) -> None:
