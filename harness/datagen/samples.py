@@ -1,4 +1,4 @@
-"""Datagen scenes as detector training samples: the network's input and the scene's labels.
+"""Datagen scenes as learning samples: a network's input and the scene's labels, in numpy.
 
 A sample is one stored scene (`graspbench datagen`) with `n_points` of its fused cloud drawn at
 random (with replacement where the cloud is smaller), its per-point objectness (instance >= 0) and
@@ -6,20 +6,19 @@ graspness, and every label point of its objects in the world with the scene's bl
 (a blocked label scores 0). Augmentation turns the whole scene about the table normal through the
 cell centre by a random yaw, so the table stays a table (the authors tilt about x by up to 30
 degrees, which tilts their table frame; their comment says z). Every draw comes from the generator
-passed in, so a training run is a function of its seed.
+passed in, so a training run is a function of its seed. Torch never enters here: the learned
+models' own code (`policies.learned.batch`) turns samples into tensors.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
@@ -28,16 +27,14 @@ from harness.labels.object_labels import LabelConfig, ObjectLabels
 from harness.labels.store import object_labels
 from harness.labels.views import grasp_rotations
 from harness.scene.spec import SceneSpec
-from policies.learned.pcr import ObjectSdf
-from policies.learned.targets import LabelBatch
 
 
 @dataclass(frozen=True)
 class SceneSample:
     """One scene ready for the network (numpy). points, normals (N, 3) float32; objectness (N,)
     int64; graspness (N,) float32; label_points (L, 3); label_object (L,) slot; label_mu and
-    label_width (L, V, A, D); object_views (K, V, 3); object_roll (K, V); angles (A,); sdfs: each
-    object's SDF posed in the scene."""
+    label_width (L, V, A, D); object_views (K, V, 3); object_roll (K, V); angles (A,); per object
+    its SDF grid `sdf_values` (X, Y, Z), `sdf_origin` (3,), `sdf_step` and `object_pose` (4, 4)."""
 
     points: np.ndarray
     normals: np.ndarray
@@ -50,7 +47,10 @@ class SceneSample:
     object_views: np.ndarray
     object_roll: np.ndarray
     angles: np.ndarray
-    sdfs: tuple[ObjectSdf, ...]
+    sdf_values: tuple[np.ndarray, ...]
+    sdf_origin: tuple[np.ndarray, ...]
+    sdf_step: tuple[float, ...]
+    object_pose: tuple[np.ndarray, ...]
 
 
 def yaw(angle_rad: float) -> np.ndarray:
@@ -82,7 +82,8 @@ def scene_mu(labels: ObjectLabels, blocked_bits: np.ndarray) -> np.ndarray:
 
 
 class TrainingScenes:
-    """The scenes of one datagen split, with their objects' assets and labels (loaded once)."""
+    """The scenes of one datagen split as `SceneSample`s, with their objects' assets and labels
+    (loaded once per object)."""
 
     def __init__(self, data: Path, n_points: int, cache: AssetCache | None = None) -> None:
         self.data, self.n_points = data, n_points
@@ -120,7 +121,7 @@ class TrainingScenes:
         rows = rng.choice(len(cloud), self.n_points, replace=len(cloud) < self.n_points)
         points = cloud[rows] @ turn[:3, :3].T
         normals = stored["normals"].astype(np.float64)[rows] @ turn[:3, :3].T
-        label_points, label_object, mus, widths, views, rolls, sdfs = [], [], [], [], [], [], []
+        label_points, label_object, mus, widths, views, rolls, poses = [], [], [], [], [], [], []
         for k, placed in enumerate(scene.objects):
             labels = self.labels(placed.asset)
             pose = turn @ placed.transform()
@@ -131,8 +132,7 @@ class TrainingScenes:
             widths.append(labels.width_m)
             views.append(labels.views @ rotation.T)
             rolls.append(template_roll(labels.views, rotation))
-            sdf = self.assets[placed.asset].sdf
-            sdfs.append(ObjectSdf.from_numpy(sdf.values, sdf.origin_m, sdf.step_m, pose))
+            poses.append(pose)
         angles = self.labels(scene.objects[0].asset).angles_rad
         return SceneSample(
             points=points.astype(np.float32),
@@ -146,50 +146,8 @@ class TrainingScenes:
             object_views=np.stack(views).astype(np.float32),
             object_roll=np.stack(rolls).astype(np.float32),
             angles=angles.astype(np.float32),
-            sdfs=tuple(sdfs),
+            sdf_values=tuple(self.assets[o.asset].sdf.values for o in scene.objects),
+            sdf_origin=tuple(self.assets[o.asset].sdf.origin_m for o in scene.objects),
+            sdf_step=tuple(float(self.assets[o.asset].sdf.step_m) for o in scene.objects),
+            object_pose=tuple(poses),
         )
-
-
-def _pad(arrays: Sequence[np.ndarray], fill: float = 0) -> np.ndarray:
-    """Stack arrays padded along their first axis."""
-    size = max(len(a) for a in arrays)
-    out = np.full((len(arrays), size, *arrays[0].shape[1:]), fill, dtype=arrays[0].dtype)
-    for i, a in enumerate(arrays):
-        out[i, : len(a)] = a
-    return out
-
-
-@dataclass
-class TrainingBatch:
-    """B samples as tensors: points, normals (B, N, 3); objectness (B, N) long; graspness (B, N);
-    the labels (`LabelBatch`) and each scene's object SDFs."""
-
-    points: torch.Tensor
-    normals: torch.Tensor
-    objectness: torch.Tensor
-    graspness: torch.Tensor
-    labels: LabelBatch
-    sdfs: list[list[ObjectSdf]]
-
-
-def collate(samples: Sequence[SceneSample]) -> TrainingBatch:
-    """Stack samples, padding label points and objects."""
-    valid = _pad([np.ones(len(s.label_points), bool) for s in samples], False)
-    labels = LabelBatch(
-        label_points=torch.from_numpy(_pad([s.label_points for s in samples])),
-        label_valid=torch.from_numpy(valid),
-        label_object=torch.from_numpy(_pad([s.label_object for s in samples])),
-        label_mu=torch.from_numpy(_pad([s.label_mu for s in samples])),
-        label_width=torch.from_numpy(_pad([s.label_width for s in samples])),
-        object_views=torch.from_numpy(_pad([s.object_views for s in samples])),
-        object_roll=torch.from_numpy(_pad([s.object_roll for s in samples])),
-        angles=torch.from_numpy(samples[0].angles),
-    )
-    return TrainingBatch(
-        points=torch.from_numpy(np.stack([s.points for s in samples])),
-        normals=torch.from_numpy(np.stack([s.normals for s in samples])),
-        objectness=torch.from_numpy(np.stack([s.objectness for s in samples])),
-        graspness=torch.from_numpy(np.stack([s.graspness for s in samples])),
-        labels=labels,
-        sdfs=[list(s.sdfs) for s in samples],
-    )
