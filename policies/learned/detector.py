@@ -6,7 +6,8 @@ four cylinders along the approach (radius r_i, reaching hmax = depth i), a fused
 depth a score, the in-plane angle as (sin 2a, cos 2a) and a width. The authors' operation head is
 applied per (seed, depth) to features repeated over depths; here it reads the fused seed feature
 and emits all depths at once (the same information, one pass). The tolerance head is not built:
-no loss or decode step of the method uses it.
+no loss or decode step of the method uses it. Stages are marked with `record_function`, so the
+inference benchmark can say where the time goes.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 
 import torch
 from torch import nn
+from torch.profiler import record_function
 
 from policies.learned.backbone import PointVoxelBackbone, shared_mlp
 from policies.learned.config import NETWORK_MAX_WIDTH_M, DetectorConfig
@@ -95,14 +97,18 @@ class GraspDetector(nn.Module):
 
     def seed_stage(self, points: torch.Tensor, normals: torch.Tensor) -> SeedStage:
         """Backbone, graspable head, seeds and their regressed views."""
-        features = self.backbone(points, normals)  # (B, F, N)
-        graspable = self.graspable(features)
+        with record_function("detector.backbone"):
+            features = self.backbone(points, normals)  # (B, F, N)
+        with record_function("detector.graspable"):
+            graspable = self.graspable(features)
         objectness, graspness = graspable[:, :2], graspable[:, 2]
-        seed_index = self.seeds(points.detach(), objectness.detach(), graspness.detach())
+        with record_function("detector.seeds"):
+            seed_index = self.seeds(points.detach(), objectness.detach(), graspness.detach())
         gather = seed_index[:, None, :].expand(-1, features.shape[1], -1)
         seed_features = torch.gather(features, 2, gather)  # (B, F, M)
         seed_xyz = torch.gather(points, 1, seed_index[..., None].expand(-1, -1, 3))
-        view = self.approach(seed_features).transpose(1, 2)  # (B, M, 3)
+        with record_function("detector.view"):
+            view = self.approach(seed_features).transpose(1, 2)  # (B, M, 3)
         return SeedStage(points, objectness, graspness, seed_index, seed_xyz, seed_features, view)
 
     def grasp_stage(self, stage: SeedStage, crop_views: torch.Tensor | None = None) -> DetectorOutput:
@@ -115,15 +121,19 @@ class GraspDetector(nn.Module):
         rotation = approach_angle_to_matrix(-along, torch.zeros_like(along[..., 0]))
         pooled = []
         prefixes = crop_prefixes(points.shape[1], cfg.crop_radii_m, cfg.crop_prefix_factor)
-        sq_distance = torch.cdist(seed_xyz.detach(), points[:, : max(prefixes)].detach()).square()
+        with record_function("detector.crop_distances"):
+            sq_distance = torch.cdist(seed_xyz.detach(), points[:, : max(prefixes)].detach()).square()
         for mlp, radius, depth, prefix in zip(
             self.crops, cfg.crop_radii_m, cfg.depths_m, prefixes, strict=True
         ):
-            crop = cylinder_crop(points, seed_xyz, rotation, sq_distance, radius, cfg.crop_hmin_m, depth,
-                                 cfg.crop_samples, cfg.crop_candidates, prefix)  # fmt: skip
-            pooled.append(mlp(crop.permute(0, 3, 1, 2)).amax(dim=3))  # (B, C, M)
-        fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
-        ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)
+            with record_function("detector.crop_group"):
+                crop = cylinder_crop(points, seed_xyz, rotation, sq_distance, radius, cfg.crop_hmin_m, depth,
+                                     cfg.crop_samples, cfg.crop_candidates, prefix)  # fmt: skip
+            with record_function("detector.crop_mlp"):
+                pooled.append(mlp(crop.permute(0, 3, 1, 2)).amax(dim=3))  # (B, C, M)
+        with record_function("detector.operation"):
+            fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
+            ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)
         return DetectorOutput(
             objectness=stage.objectness,
             graspness=stage.graspness,

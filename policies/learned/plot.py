@@ -29,5 +29,5 @@ def plot_losses(csv_path: Path, png_path: Path) -> None:
         ax.plot(steps, [float(r[term]) for r in rows], linewidth=0.8)
         ax.set_title(term, fontsize=9)
         ax.set_xlabel("step", fontsize=8)
-    figure.tight_layout()
+    figure.subplots_adjust(hspace=0.6, wspace=0.3, left=0.05, right=0.98, top=0.93, bottom=0.1)
     figure.savefig(png_path, dpi=80)

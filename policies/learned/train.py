@@ -4,7 +4,7 @@ Schedule (method facts 3.4): Adam, OneCycleLR to `max_lr` over all steps, batch 
 momentum 0.5 x 0.5^(epoch // 2) floored at 0.001. An epoch visits every scene once in an order
 drawn from (seed, epoch); each sample's draws come from (seed, epoch, step, slot), so a run is a
 function of its config, and resuming from a checkpoint replays nothing and skips nothing.
-Checkpoints (`checkpoint.pt`) are written every `checkpoint_every_s` and at each epoch's end; the
+Checkpoints (`checkpoint.pt`) are written every `checkpoint_every_s`, on Ctrl-C and at the end; the
 losses of every step go to `losses.csv` (rows past the checkpoint are dropped on resume) and a
 plot to `losses.png`; the final weights to `detector.pt`.
 """
@@ -243,10 +243,7 @@ class Trainer:
                 done += 1
                 if on_step is not None:
                     on_step(log)
-                if (
-                    time.monotonic() - last_save > self.config.checkpoint_every_s
-                    or step == self.steps_per_epoch - 1
-                ):
+                if time.monotonic() - last_save > self.config.checkpoint_every_s:
                     self.checkpoint()
                     last_save = time.monotonic()
         except KeyboardInterrupt:
