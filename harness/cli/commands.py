@@ -15,6 +15,7 @@ from harness.cli.datagen_cmd import Datagen
 from harness.cli.eval_ap_cmd import EvalAp
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
 from harness.cli.run_cmd import Compare, Report, Run, View
+from harness.cli.train_cmd import TrainDetector, TrainPlot
 from harness.errors import GraspbenchError
 
 AssetsCommand = (
@@ -51,11 +52,28 @@ class Labels:
         return self.command.run()
 
 
+TrainCommand = (
+    Annotated[TrainDetector, tyro.conf.subcommand("detector")]
+    | Annotated[TrainPlot, tyro.conf.subcommand("plot")]
+)
+
+
+@dataclass(frozen=True)
+class Train:
+    """Train the learned models on datagen splits (torch, CPU or CUDA)."""
+
+    command: TrainCommand
+
+    def run(self) -> int:
+        return self.command.run()
+
+
 Command = (
     Annotated[Assets, tyro.conf.subcommand("assets")]
     | Annotated[Labels, tyro.conf.subcommand("labels")]
     | Annotated[Datagen, tyro.conf.subcommand("datagen")]
     | Annotated[EvalAp, tyro.conf.subcommand("eval-ap")]
+    | Annotated[Train, tyro.conf.subcommand("train")]
     | Annotated[Run, tyro.conf.subcommand("run")]
     | Annotated[Report, tyro.conf.subcommand("report")]
     | Annotated[Compare, tyro.conf.subcommand("compare")]

@@ -1,0 +1,99 @@
+"""`graspbench train detector`: train the 6-DoF detector with or without PCR on a datagen split.
+
+torch is imported only when the command runs, so `import harness.cli` stays light.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from harness.datagen.split import default_split_dir
+
+Term = Literal["antipodal", "collision", "surface"]
+
+
+@dataclass(frozen=True)
+class TrainDetector:
+    """Train the detector (L_grasp, plus phi x L_PCR with --pcr) on a datagen split; resumable.
+
+    Writes into --out: train_config.json, checkpoint.pt (every --checkpoint-minutes), losses.csv,
+    losses.png and, at the end, detector.pt (copy it to policies/learned/weights/ to ship it).
+    """
+
+    pcr: bool = False
+    """Add Physical Constraint Regularization (phi = 0.1)."""
+    data: Path | None = None
+    """The training split's folder (default: where `graspbench datagen --split train` writes it)."""
+    out: Path | None = None
+    """Run folder (default: runs/pcr or runs/baseline)."""
+    epochs: int = 12
+    """Passes over the training scenes (the authors: 360 over 30 scenes)."""
+    seed: int = 0
+    """The one seed of initialisation, scene order, sampling and augmentation."""
+    resume: bool = False
+    """Continue the run in --out from its last checkpoint (same options and data required)."""
+    thresholds: Literal["code", "paper-text"] = "code"
+    """PCR thresholds: the authors' code (collision 0.005 m, surface 0.02 m) or the paper text's swap."""
+    ablate: tuple[Term, ...] = ()
+    """PCR terms to leave out (the paper's ablations)."""
+    max_scenes: int | None = None
+    """Train on the first N scenes only (quick trials)."""
+    threads: int = 2
+    """torch CPU threads."""
+    checkpoint_minutes: float = 5.0
+    """Minutes between checkpoints (a kill -9 loses at most this much)."""
+
+    def run(self) -> int:
+        from harness.datagen.samples import TrainingScenes  # noqa: PLC0415 (torch stays out of the CLI import)
+        from policies.learned.pcr import PcrConfig  # noqa: PLC0415
+        from policies.learned.train import StepLog, TrainConfig, Trainer  # noqa: PLC0415
+
+        base = PcrConfig.paper_text() if self.thresholds == "paper-text" else PcrConfig()
+        pcr = PcrConfig(base.collision_m, base.surface_m, "antipodal" not in self.ablate,
+                        "collision" not in self.ablate, "surface" not in self.ablate)  # fmt: skip
+        config = TrainConfig(pcr=self.pcr, pcr_config=pcr, epochs=self.epochs, seed=self.seed,
+                             threads=self.threads, checkpoint_every_s=60.0 * self.checkpoint_minutes,
+                             max_scenes=self.max_scenes)  # fmt: skip
+        data = self.data or default_split_dir("train", 0)
+        out = self.out or Path("runs") / ("pcr" if self.pcr else "baseline")
+        trainer = Trainer(config, TrainingScenes(data, config.detector.n_points), out, resume=self.resume)
+        start = time.perf_counter()
+
+        def report(log: StepLog) -> None:
+            if trainer.step % 10 == 0 or trainer.step == trainer.total_steps:
+                print(f"step {trainer.step}/{trainer.total_steps} (epoch {log.epoch}): loss "
+                      f"{log.terms['total']:.4f}, {log.seconds:.2f} s/step, "
+                      f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
+
+        weights = trainer.run(on_step=report)
+        print(f"weights: {weights}\nlosses: {out / 'losses.csv'} and {out / 'losses.png'}")
+        return 0
+
+
+@dataclass(frozen=True)
+class TrainPlot:
+    """Redraw a run's loss plot from its losses.csv and print its latest losses (a run in progress too)."""
+
+    out: Path
+    """The run folder."""
+
+    def run(self) -> int:
+        import csv  # noqa: PLC0415
+
+        from harness.errors import ConfigError  # noqa: PLC0415
+        from policies.learned.plot import plot_losses  # noqa: PLC0415
+
+        path = self.out / "losses.csv"
+        if not path.is_file():
+            raise ConfigError(
+                f"{path} does not exist: is {self.out} a `graspbench train detector` run folder?"
+            )
+        rows = list(csv.DictReader(path.open()))
+        plot_losses(path, self.out / "losses.png")
+        last = rows[-1] if rows else {}
+        print(f"{len(rows)} steps in {path}; plot: {self.out / 'losses.png'}")
+        print(", ".join(f"{k} {v}" for k, v in last.items()))
+        return 0
