@@ -150,13 +150,35 @@ def build_runner(payload: tuple[str, int | None]) -> Runner:
     return Runner(*payload)
 
 
+def _machine_line() -> str:
+    info = machine_info()
+    versions = ", ".join(f"{k} {v}" for k, v in info["versions"].items())
+    return f"{info['cpu']}, {info['cores']} cores, Python {info['python']}; {versions}"
+
+
+def _command(args: argparse.Namespace) -> str:
+    """The command line that reproduces the table (options left at None are omitted)."""
+    parts = []
+    for key, value in vars(args).items():
+        if value is None:
+            continue
+        if isinstance(value, Path):
+            value = (
+                value.resolve().relative_to(Path.cwd())
+                if value.resolve().is_relative_to(Path.cwd())
+                else value
+            )
+        parts.append(f"--{key.replace('_', '-')} {value}")
+    return "python -m benchmarks.label_validation " + " ".join(parts)
+
+
 def write_report(rows: list[dict[str, Any]], command: str, out: Path) -> None:
     lines = [
         "# Label validation: physics success of labelled grasps per friction label",
         "",
         f"Command: `{command}`",
         "",
-        f"Machine: {json.dumps(machine_info())}",
+        f"Machine: {_machine_line()}",
         "",
         "Floating 2F-85, the benchmark's grasp phases and success predicate; label 0 = invalid or",
         "blocked by the scene. Success rate with Wilson 95 % intervals.",
@@ -215,10 +237,7 @@ def main() -> None:
             fh.flush()
             print(f"{len(done)} grasps executed", flush=True)
     keys = {g[0] for j in jobs for g in j.grasps}
-    command = "python -m benchmarks.label_validation " + " ".join(
-        f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
-    )
-    write_report([r for k, r in done.items() if k in keys], command, args.out)
+    write_report([r for k, r in done.items() if k in keys], _command(args), args.out)
 
 
 if __name__ == "__main__":

@@ -28,8 +28,8 @@ class DetectorConfig:
     n_seeds: seeds kept by farthest-point sampling (1024).
     fps_pool: FPS runs over the first this many graspable points of the randomly ordered cloud.
     crop_radii_m, crop_hmin_m, depths_m: the multi-scale cylinders (radius i with hmax = depth i).
-    crop_samples: points per cylinder (64; padded by repeating the first).
-    crop_candidates: in-ball points examined per seed and scale before the cylinder test.
+    crop_samples: points per cylinder, padded by repeating the first (the authors: 64; GSNet: 16).
+    crop_candidates: the nearest points of each scale's prefix tested against the cylinder.
     crop_prefix_factor: scale i groups from the first N * min(1, factor * (r0 / r_i)^2) points of
         the randomly ordered cloud, so wide cylinders do not examine every point (see grouping).
     crop_mlp: the cylinders' shared MLP (the authors: 3-64-128-256).
@@ -40,7 +40,7 @@ class DetectorConfig:
     n_points: int = 20_000
     voxel_m: float = 0.0075
     grid_shape: tuple[int, int, int] = (64, 64, 40)
-    unet_channels: tuple[int, ...] = (16, 32, 64, 128)
+    unet_channels: tuple[int, ...] = (8, 16, 32, 64)
     point_channels: tuple[int, ...] = (32, 64)
     feature_dim: int = 128
     graspness_threshold: float = 0.1
@@ -49,9 +49,9 @@ class DetectorConfig:
     crop_radii_m: tuple[float, ...] = (0.02, 0.04, 0.06, 0.08)
     crop_hmin_m: float = -0.02
     depths_m: tuple[float, ...] = GRASPNET_DEPTHS_M
-    crop_samples: int = 64
-    crop_candidates: int = 256
-    crop_prefix_factor: float = 2.0
+    crop_samples: int = 32
+    crop_candidates: int = 128
+    crop_prefix_factor: float = 0.5
     crop_mlp: tuple[int, ...] = (32, 64, 128)
     decode_width_factor: float = 1.2
     nms_distance_m: float = 0.03

@@ -130,7 +130,7 @@ class GraspDetector(nn.Module):
                 crop = cylinder_crop(points, seed_xyz, rotation, sq_distance, radius, cfg.crop_hmin_m, depth,
                                      cfg.crop_samples, cfg.crop_candidates, prefix)  # fmt: skip
             with record_function("detector.crop_mlp"):
-                pooled.append(mlp(crop.permute(0, 3, 1, 2)).amax(dim=3))  # (B, C, M)
+                pooled.append(mlp(crop.permute(0, 3, 1, 2)).max(dim=3).values)  # (B, C, M)
         with record_function("detector.operation"):
             fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
             ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)

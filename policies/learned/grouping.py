@@ -5,8 +5,9 @@ the points with local x in (hmin, hmax) and y^2 + z^2 < r^2; the first `nsample`
 index order are kept, padded by repeating the first, centred and rotated into the gripper frame.
 The cloud is in random order (the detector samples it so), so the first points in index order are
 a uniform random subset, and they lie in a prefix of the cloud: scale i looks only at the first
-N * min(1, factor * (r0 / r_i)^2) points, where a wide cylinder still finds enough of them. Up to
-`candidates` in-ball points per seed (in index order) are tested against the cylinder.
+N * min(1, factor * (r0 / r_i)^2) points, where a wide cylinder still finds enough of them. The
+`candidates` nearest points of that prefix are tested against the cylinder; where the ball around
+the cylinder holds no more than that (the prefixes are sized so), this is exactly the authors' rule.
 """
 
 from __future__ import annotations
@@ -78,16 +79,19 @@ def cylinder_crop(
     """
     cloud = points[:, :prefix]
     ball = radius_m**2 + max(hmin_m**2, hmax_m**2)
-    near = sq_distance[:, :, :prefix] < ball  # (B, M, P)
-    index, found = _first_k(near, candidates)  # (B, M, K)
+    near, index = torch.topk(sq_distance[:, :, :prefix], min(candidates, prefix), dim=-1, largest=False)
+    found = near < ball  # (B, M, K): the nearest candidates, those in the ball
     b, m, k = index.shape
     gathered = torch.gather(cloud, 1, index.reshape(b, m * k, 1).expand(-1, -1, 3)).reshape(b, m, k, 3)
     local = (gathered - seeds[:, :, None, :]) @ rotations  # (p - c) R = (R^T (p - c))^T
     inside = found & (local[..., 0] > hmin_m) & (local[..., 0] < hmax_m)
     inside &= local[..., 1].square() + local[..., 2].square() < radius_m**2
-    keep, exists = _first_k(inside, samples)  # (B, M, S)
-    keep = torch.where(exists, keep, keep[..., :1])
-    crop = torch.gather(local, 2, keep[..., None].expand(-1, -1, -1, 3))
+    # The first `samples` inside points in cloud index order (not nearest first).
+    key = torch.where(inside, index, index + prefix)
+    first, slot = torch.topk(key, min(samples, k), dim=-1, largest=False, sorted=True)
+    exists = first < prefix
+    slot = torch.where(exists, slot, slot[..., :1])
+    crop = torch.gather(local, 2, slot[..., None].expand(-1, -1, -1, 3))
     empty = ~exists[..., :1]  # a seed with no point in its cylinder gets zeros
     crop = torch.where(empty[..., None], torch.zeros_like(crop), crop)
     if crop.shape[2] < samples:
