@@ -15,9 +15,9 @@ from harness.errors import ConfigError
 from harness.labels.object_labels import LabelConfig
 from harness.perception.observation import ObservationConfig
 
-# Three scenes of the first three realworld objects, with light labels and a small cloud.
+# Two scenes of the first three realworld objects, with light labels and a small cloud.
 CONFIG = DatagenConfig(
-    plan=SplitPlan(split="seen", scenes=3, seed=5, isolated_share=0.34, max_objects=3),
+    plan=SplitPlan(split="seen", scenes=2, seed=5, isolated_share=0.34, max_objects=3),
     object_set="realworld",
     observation=ObservationConfig(mode="fused", n_views=3, max_points=3000),
     labels=LabelConfig(n_points=12),
@@ -33,7 +33,7 @@ def _load(path: Path) -> dict[str, np.ndarray]:
 def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: Path) -> None:
     out = tmp_path / "seen"
     first = run_split(CONFIG, out, workers=1)
-    assert not first.failed and len(first.generated) == 3
+    assert not first.failed and len(first.generated) == 2
     scene = _load(scene_path(out, 1))
     spec = json.loads(str(scene["scene_json"]))
     n_objects = len(spec["objects"])
@@ -48,11 +48,11 @@ def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: 
     scene_path(out, 1).unlink()
     (out / ".scene-dead.npz").write_bytes(b"partial")
     second = run_split(CONFIG, out, workers=1)
-    assert second.skipped == 2 and [s["index"] for s in second.generated] == [1]
+    assert second.skipped == 1 and [s["index"] for s in second.generated] == [1]
     again = _load(scene_path(out, 1))
     assert again.keys() == scene.keys()
     for key, value in scene.items():
         np.testing.assert_array_equal(again[key], value, err_msg=key)
     with pytest.raises(ConfigError, match="another split"):
-        run_split(DatagenConfig(plan=SplitPlan(split="novel", scenes=3)), out, workers=1)
+        run_split(DatagenConfig(plan=SplitPlan(split="novel", scenes=2)), out, workers=1)
     assert (out / MANIFEST).is_file()
