@@ -62,12 +62,22 @@ class SdfGrid:
         return out
 
 
-def compute_sdf_grid(mesh: trimesh.Trimesh, *, samples_longest_axis: int, padding_m: float) -> SdfGrid:
-    """Sample the signed distance of a watertight mesh on the padded bounding-box grid."""
-    lo, hi = np.asarray(mesh.bounds[0], np.float64), np.asarray(mesh.bounds[1], np.float64)
-    lo, hi = lo - padding_m, hi + padding_m
+def sdf_layout(
+    bounds_m: np.ndarray, *, samples_longest_axis: int, padding_m: float
+) -> tuple[np.ndarray, float, tuple[int, int, int]]:
+    """(origin (3,), step, node counts) of the grid over `bounds_m` (2, 3) padded on every side, as
+    the authors lay it out: step = (longest padded extent) / samples."""
+    lo, hi = np.asarray(bounds_m[0], np.float64) - padding_m, np.asarray(bounds_m[1], np.float64) + padding_m
     step = float(np.max(hi - lo)) / samples_longest_axis
     counts = np.floor((hi - lo) / step).astype(np.int64) + 1
+    return lo, step, (int(counts[0]), int(counts[1]), int(counts[2]))
+
+
+def compute_sdf_grid(mesh: trimesh.Trimesh, *, samples_longest_axis: int, padding_m: float) -> SdfGrid:
+    """Sample the signed distance of a watertight mesh on the padded bounding-box grid."""
+    lo, step, counts = sdf_layout(
+        np.asarray(mesh.bounds), samples_longest_axis=samples_longest_axis, padding_m=padding_m
+    )
     grid = SdfGrid(values=np.zeros(tuple(counts), np.float32), origin_m=lo, step_m=step)
     points = grid.points().reshape(-1, 3)
     distances = igl.signed_distance(

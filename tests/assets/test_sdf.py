@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from harness.assets.sdf import compute_sdf_grid, sample_surface
+from harness.assets.sdf import compute_sdf_grid, sample_surface, sdf_layout
 
 
 @pytest.fixture(scope="module")
@@ -15,10 +15,14 @@ def sphere() -> trimesh.Trimesh:
 
 
 def test_grid_layout_matches_authors(sphere: trimesh.Trimesh) -> None:
-    grid = compute_sdf_grid(sphere, samples_longest_axis=128, padding_m=0.03)
-    assert grid.step_m == pytest.approx((0.08 + 0.06) / 128, rel=1e-6)
-    assert np.allclose(grid.origin_m, -0.07, atol=1e-6)
-    assert max(grid.shape) in (128, 129)
+    origin, step, counts = sdf_layout(np.asarray(sphere.bounds), samples_longest_axis=128, padding_m=0.03)
+    assert step == pytest.approx((0.08 + 0.06) / 128, rel=1e-6)
+    assert np.allclose(origin, -0.07, atol=1e-6)
+    assert max(counts) in (128, 129)
+    # The grid is built on that layout (at a coarser resolution here: the same arithmetic).
+    grid = compute_sdf_grid(sphere, samples_longest_axis=32, padding_m=0.03)
+    layout = sdf_layout(np.asarray(sphere.bounds), samples_longest_axis=32, padding_m=0.03)
+    assert grid.shape == layout[2] and grid.step_m == layout[1] and np.allclose(grid.origin_m, layout[0])
     assert grid.values.dtype == np.float32
 
 
