@@ -1,4 +1,4 @@
-"""Samples (`harness.datagen.samples.SceneSample`, or anything with its fields) as torch batches."""
+"""`SceneSample`s as torch batches, and what a training set must provide."""
 
 from __future__ import annotations
 
@@ -10,27 +10,8 @@ import numpy as np
 import torch
 
 from policies.learned.pcr import ObjectSdf
+from policies.learned.sample import SceneSample
 from policies.learned.targets import LabelBatch
-
-
-class Sample(Protocol):
-    """What a training sample provides (numpy arrays; see `harness.datagen.samples.SceneSample`)."""
-
-    points: np.ndarray
-    normals: np.ndarray
-    objectness: np.ndarray
-    graspness: np.ndarray
-    label_points: np.ndarray
-    label_object: np.ndarray
-    label_mu: np.ndarray
-    label_width: np.ndarray
-    object_views: np.ndarray
-    object_roll: np.ndarray
-    angles: np.ndarray
-    sdf_values: tuple[np.ndarray, ...]
-    sdf_origin: tuple[np.ndarray, ...]
-    sdf_step: tuple[float, ...]
-    object_pose: tuple[np.ndarray, ...]
 
 
 class SampleSource(Protocol):
@@ -65,12 +46,12 @@ class TrainingBatch:
     sdfs: list[list[ObjectSdf]]
 
 
-def _sdfs(sample: Sample) -> list[ObjectSdf]:
+def _sdfs(sample: SceneSample) -> list[ObjectSdf]:
     fields = zip(sample.sdf_values, sample.sdf_origin, sample.sdf_step, sample.object_pose, strict=True)
     return [ObjectSdf.from_numpy(*f) for f in fields]
 
 
-def collate(samples: Sequence[Sample]) -> TrainingBatch:
+def collate(samples: Sequence[SceneSample]) -> TrainingBatch:
     """Stack samples, padding label points and objects."""
     valid = _pad([np.ones(len(s.label_points), bool) for s in samples], False)
     labels = LabelBatch(

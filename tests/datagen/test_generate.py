@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from harness.assets.sdf import SdfGrid
 from harness.datagen.generate import DatagenConfig, scene_path
+from harness.datagen.samples import TrainingScenes
 from harness.datagen.plan import SplitPlan
 from harness.datagen.split import MANIFEST, run_split
 from harness.errors import ConfigError
@@ -53,6 +55,15 @@ def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: 
     assert again.keys() == scene.keys()
     for key, value in scene.items():
         np.testing.assert_array_equal(again[key], value, err_msg=key)
+    # As learning samples: label points on their objects' surfaces, blocking only removes labels.
+    scenes = TrainingScenes(out, n_points=512)
+    sample = scenes.sample(1, np.random.default_rng(0))
+    assert sample.points.shape == (512, 3) and set(np.unique(sample.objectness)) <= {0, 1}
+    for k, pose in enumerate(sample.object_pose):
+        grid = SdfGrid(sample.sdf_values[k], sample.sdf_origin[k], sample.sdf_step[k])
+        local = (sample.label_points[sample.label_object == k] - pose[:3, 3]) @ pose[:3, :3]
+        assert np.abs(grid.query(local)).max() < 2e-3
+        assert int((sample.label_mu[sample.label_object == k] > 0).sum()) <= int(scene[f"valid_count_{k}"])
     with pytest.raises(ConfigError, match="another split"):
         run_split(DatagenConfig(plan=SplitPlan(split="novel", scenes=2)), out, workers=1)
     assert (out / MANIFEST).is_file()

@@ -1,38 +1,18 @@
 """A synthetic training scene for the learned-model tests: a box on a table, labelled at random.
 
-It has the fields of `harness.datagen.samples.SceneSample`, so training can be tested in seconds
-without a datagen split (the datagen tests cover the real samples).
+A `SceneSample` like those `harness.datagen.samples` makes, so training can be tested in seconds
+without a datagen split.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from harness.labels.views import fibonacci_views, label_angles
+from policies.learned.sample import SceneSample
 
 BOX_HALF_M = np.array([0.02, 0.03, 0.04])
 STEP_M = 0.004
-
-
-@dataclass(frozen=True)
-class Sample:
-    points: np.ndarray
-    normals: np.ndarray
-    objectness: np.ndarray
-    graspness: np.ndarray
-    label_points: np.ndarray
-    label_object: np.ndarray
-    label_mu: np.ndarray
-    label_width: np.ndarray
-    object_views: np.ndarray
-    object_roll: np.ndarray
-    angles: np.ndarray
-    sdf_values: tuple[np.ndarray, ...]
-    sdf_origin: tuple[np.ndarray, ...]
-    sdf_step: tuple[float, ...]
-    object_pose: tuple[np.ndarray, ...]
 
 
 def _box_surface(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -68,7 +48,7 @@ class SyntheticScenes:
     def digest(self) -> str:
         return f"synthetic-{self.count}"
 
-    def sample(self, index: int, rng: np.random.Generator, augment: bool = True) -> Sample:
+    def sample(self, index: int, rng: np.random.Generator, augment: bool = True) -> SceneSample:
         box, box_normals = _box_surface(rng, self.n_points // 2)
         box[:, 2] += BOX_HALF_M[2]
         table = np.column_stack([rng.uniform(-0.15, 0.15, size=(self.n_points - len(box), 2)),
@@ -79,7 +59,7 @@ class SyntheticScenes:
         order = rng.permutation(self.n_points)
         pose = np.eye(4)
         pose[2, 3] = BOX_HALF_M[2]
-        return Sample(
+        return SceneSample(
             points=points[order].astype(np.float32),
             normals=normals[order].astype(np.float32),
             objectness=objectness[order],
