@@ -10,8 +10,8 @@ import pytest
 
 from harness.assets.sdf import SdfGrid
 from harness.datagen.generate import DatagenConfig, scene_path
-from harness.datagen.samples import TrainingScenes
 from harness.datagen.plan import SplitPlan
+from harness.datagen.samples import TrainingScenes
 from harness.datagen.split import MANIFEST, run_split
 from harness.errors import ConfigError
 from harness.labels.object_labels import LabelConfig
