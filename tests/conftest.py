@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import pytest
 import trimesh
@@ -35,3 +36,26 @@ def shared_objects() -> Path:
     if not SHARED_OBJECTS.is_dir():
         pytest.skip(f"real meshes not available: {SHARED_OBJECTS} is absent")
     return SHARED_OBJECTS
+
+
+@pytest.fixture(scope="session")
+def small_split(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path]:
+    """(config, folder) of a two-scene `seen` split of the first three realworld objects (a pile and a
+    packed scene) with light labels and a small cloud, made once for the datagen and AP tests."""
+    from harness.datagen.generate import DatagenConfig  # noqa: PLC0415 (mujoco after configure_gl)
+    from harness.datagen.plan import SplitPlan  # noqa: PLC0415
+    from harness.datagen.split import run_split  # noqa: PLC0415
+    from harness.labels.object_labels import LabelConfig  # noqa: PLC0415
+    from harness.perception.observation import ObservationConfig  # noqa: PLC0415
+
+    config = DatagenConfig(
+        plan=SplitPlan(split="seen", scenes=2, seed=5, isolated_share=0.34, max_objects=3),
+        object_set="realworld",
+        observation=ObservationConfig(mode="fused", n_views=3, max_points=3000),
+        labels=LabelConfig(n_points=12),
+        objects_limit=3,
+    )
+    out = tmp_path_factory.mktemp("split") / "seen"
+    result = run_split(config, out, workers=1)
+    assert not result.failed and len(result.generated) == 2, result.failed
+    return config, out

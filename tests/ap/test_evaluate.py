@@ -2,31 +2,22 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 
 from harness.ap.evaluate import evaluate_split, summarise
-from harness.datagen.generate import DatagenConfig, scene_path
-from harness.datagen.plan import SplitPlan
-from harness.datagen.split import run_split
+from harness.datagen.generate import scene_path
 from harness.errors import ConfigError
-from harness.labels.object_labels import LabelConfig
-from harness.perception.observation import ObservationConfig
 from policies.registry import get_policy
 
-CONFIG = DatagenConfig(
-    plan=SplitPlan(split="seen", scenes=2, seed=11, isolated_share=0.0, max_objects=3),
-    object_set="realworld",
-    observation=ObservationConfig(mode="fused", n_views=3, max_points=4000),
-    labels=LabelConfig(n_points=8),
-    objects_limit=3,
-)
 
-
-def test_policies_get_both_protocols_per_scene_and_random_scores_near_zero(tmp_path: Path) -> None:
+def test_policies_get_both_protocols_per_scene_and_random_scores_near_zero(
+    small_split: tuple[object, Path], tmp_path: Path
+) -> None:
     out = tmp_path / "seen"
-    assert not run_split(CONFIG, out, workers=1).failed
+    shutil.copytree(small_split[1], out)
     rows = evaluate_split(out, [get_policy("antipodal"), get_policy("random")], seed=0)
     assert len(rows) == 2 * 2 * 2  # scenes x policies x protocols
     summary = summarise(rows)

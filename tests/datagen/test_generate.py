@@ -1,8 +1,9 @@
-"""Datagen on a reduced split: scenes stored whole, labelled, deterministic, resumable."""
+"""Datagen on a reduced split (`small_split`): scenes stored whole, labelled, deterministic, resumable."""
 
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,17 +15,6 @@ from harness.datagen.plan import SplitPlan
 from harness.datagen.samples import TrainingScenes
 from harness.datagen.split import MANIFEST, run_split
 from harness.errors import ConfigError
-from harness.labels.object_labels import LabelConfig
-from harness.perception.observation import ObservationConfig
-
-# Two scenes of the first three realworld objects, with light labels and a small cloud.
-CONFIG = DatagenConfig(
-    plan=SplitPlan(split="seen", scenes=2, seed=5, isolated_share=0.34, max_objects=3),
-    object_set="realworld",
-    observation=ObservationConfig(mode="fused", n_views=3, max_points=3000),
-    labels=LabelConfig(n_points=12),
-    objects_limit=3,
-)
 
 
 def _load(path: Path) -> dict[str, np.ndarray]:
@@ -32,10 +22,12 @@ def _load(path: Path) -> dict[str, np.ndarray]:
         return {k: npz[k] for k in npz.files}
 
 
-def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: Path) -> None:
+def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(
+    small_split: tuple[DatagenConfig, Path], tmp_path: Path
+) -> None:
+    config, made = small_split
     out = tmp_path / "seen"
-    first = run_split(CONFIG, out, workers=1)
-    assert not first.failed and len(first.generated) == 2
+    shutil.copytree(made, out)
     scene = _load(scene_path(out, 1))
     spec = json.loads(str(scene["scene_json"]))
     n_objects = len(spec["objects"])
@@ -49,7 +41,7 @@ def test_a_split_is_stored_labelled_and_resumes_with_identical_scenes(tmp_path: 
     # An interrupted run: one scene lost, a temporary file left behind; the rerun remakes only it.
     scene_path(out, 1).unlink()
     (out / ".scene-dead.npz").write_bytes(b"partial")
-    second = run_split(CONFIG, out, workers=1)
+    second = run_split(config, out, workers=1)
     assert second.skipped == 1 and [s["index"] for s in second.generated] == [1]
     again = _load(scene_path(out, 1))
     assert again.keys() == scene.keys()
