@@ -92,7 +92,6 @@ def seed_targets(
         slot = _rows(labels.label_object, label_index)
         b = torch.arange(seed_xyz.shape[0], device=seed_xyz.device)[:, None]
         scores = mu_scores(_rows(labels.label_mu, label_index))  # (B, M, V, A, D)
-        widths = _rows(labels.label_width, label_index).float()
         views = labels.object_views[b, slot]  # (B, M, V, 3)
         roll = labels.object_roll[b, slot]  # (B, M, V)
         summed = scores.flatten(3).sum(dim=3)  # (B, M, V)
@@ -108,7 +107,8 @@ def seed_targets(
         matched_view = torch.gather(views, 2, matched[..., None, None].expand(-1, -1, 1, 3))[:, :, 0]
         pick = matched[..., None, None, None].expand(-1, -1, 1, *scores.shape[3:])
         at_view = torch.gather(scores, 2, pick)[:, :, 0]  # (B, M, A, D)
-        width_at_view = torch.gather(widths, 2, pick)[:, :, 0]
+        # Widths only at the matched view: gathering all (V, A, D) of them per seed is 100 MB a step.
+        width_at_view = labels.label_width[b, label_index, matched].float()  # (B, M, A, D)
         best_angle = at_view.argmax(dim=2, keepdim=True)  # (B, M, 1, D)
         score = torch.gather(at_view, 2, best_angle)[:, :, 0]
         width = torch.gather(width_at_view, 2, best_angle)[:, :, 0]
