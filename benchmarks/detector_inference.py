@@ -8,6 +8,10 @@ view, crop distances, grouping, crop MLPs, operation head) say where the time go
 planner is weighed against. The weights do not change the cost (only the seeds' positions), so
 an untrained detector with a fixed seed is timed unless `--weights` is given.
 
+It also records what the cylinder prefixes cost in points: per scale, the share of 1,024 seeds
+(FPS over the cloud, approaching along the inward normal) with at least `crop_samples` points in
+their cylinder, searching the configured prefixes and searching the whole cloud.
+
 Run:  python -m benchmarks.detector_inference [--split seen] [--clouds 5] [--repeats 3]
 """
 
@@ -28,8 +32,17 @@ from benchmarks.machine import machine_info
 from harness.ap.evaluate import stored_observation
 from harness.datagen.split import default_split_dir, stored_scenes
 from policies.learned.checkpoint import load_detector
+from policies.learned.config import DetectorConfig
 from policies.learned.decode import decode, ranked_grasps
 from policies.learned.detector import GraspDetector
+from policies.learned.grouping import (
+    ball_neighbours,
+    crop_prefixes,
+    cylinder_ball_sq,
+    cylinder_members,
+    farthest_point_sample,
+)
+from policies.learned.rotation import approach_angle_to_matrix
 from policies.registry import get_policy
 
 RESULTS = Path(__file__).parent / "results" / "detector_inference.json"
@@ -68,6 +81,33 @@ def measure(model: GraspDetector, clouds: list, repeats: int) -> dict[str, Any]:
             "within_budget": statistics.median(times) < BUDGET_S, "stages_ms": stages}  # fmt: skip
 
 
+def crop_fill(config: DetectorConfig, clouds: list) -> dict[str, list[float]]:
+    """Per scale, the mean share of seeds with at least `crop_samples` points in their cylinder."""
+    cfg = config
+    scales = list(zip(cfg.crop_radii_m, cfg.depths_m, strict=True))
+    balls = [cylinder_ball_sq(r, cfg.crop_hmin_m, d) for r, d in scales]
+    prefixes = crop_prefixes(cfg.n_points, cfg.crop_radii_m, cfg.crop_prefix_factor)
+    out: dict[str, list[float]] = {}
+    for name, searched in (("prefixes", prefixes), ("whole_cloud", [cfg.n_points] * len(scales))):
+        shares = []
+        for points, normals, _ in clouds:
+            everywhere = torch.ones(points.shape[:2], dtype=torch.bool)
+            index = farthest_point_sample(points, everywhere, cfg.n_seeds)[..., None].expand(-1, -1, 3)
+            seeds, inward = torch.gather(points, 1, index), -torch.gather(normals, 1, index)
+            rotation = approach_angle_to_matrix(inward, torch.zeros(inward.shape[:2]))
+            pairs = ball_neighbours(seeds, points, balls, searched)
+            row = []
+            for (radius, depth), scale_pairs in zip(scales, pairs, strict=True):
+                members, _ = cylinder_members(
+                    points, seeds, rotation, scale_pairs, radius, cfg.crop_hmin_m, depth
+                )
+                count = torch.bincount(members, minlength=cfg.n_seeds)
+                row.append(float((count >= cfg.crop_samples).float().mean()))
+            shares.append(row)
+        out[name] = [round(float(v), 3) for v in np.mean(shares, axis=0)]
+    return out
+
+
 def main() -> None:
     formatter = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
@@ -90,6 +130,7 @@ def main() -> None:
         torch.set_num_threads(threads)
         result["threads"][str(threads)] = measure(model, clouds, args.repeats)
         print(json.dumps({threads: result["threads"][str(threads)]}), flush=True)
+    result["crop_fill_share"] = crop_fill(model.config, clouds)
     antipodal = get_policy("antipodal")
     plan = []
     for _, _, observation in clouds:

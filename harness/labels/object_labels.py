@@ -36,6 +36,7 @@ from harness.errors import ConfigError
 from harness.labels.jaws import SdfField, close_jaws
 from harness.labels.probes import enters_field, gripper_probes
 from harness.labels.views import GRASPNET_DEPTHS_M, fibonacci_views, grasp_rotations, label_angles
+from policies.cloud import farthest_point_indices
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
 
 MU_GRID = tuple(round(0.1 * k, 1) for k in range(1, 11))
@@ -97,17 +98,6 @@ class ObjectLabels:
     def rotations(self) -> np.ndarray:
         """(V, A, 3, 3) grasp rotations of the label grid."""
         return grasp_rotations(-self.views, self.angles_rad)
-
-
-def farthest_points(points: np.ndarray, k: int) -> np.ndarray:
-    """Indices (k,) of a farthest-point sample of `points` (N, 3), starting from the first point."""
-    k = min(k, len(points))
-    chosen = np.zeros(k, dtype=np.int64)
-    distance = np.linalg.norm(points - points[0], axis=1)
-    for i in range(1, k):
-        chosen[i] = int(np.argmax(distance))
-        distance = np.minimum(distance, np.linalg.norm(points - points[chosen[i]], axis=1))
-    return chosen
 
 
 def judge_grasps(
@@ -195,7 +185,8 @@ def build_object_labels(
     """Labels of an object from its SDF grid and surface samples (N, 3), object frame."""
     cfg = config or LabelConfig()
     field = SdfField(sdf)
-    points = np.asarray(surface_points, np.float64)[farthest_points(np.asarray(surface_points), cfg.n_points)]
+    surface = np.asarray(surface_points, np.float64)
+    points = surface[farthest_point_indices(surface, min(cfg.n_points, len(surface)))]
     views = fibonacci_views(cfg.n_views)
     angles = label_angles(cfg.n_angles)
     rotations = grasp_rotations(-views, angles)

@@ -18,6 +18,7 @@ from torch import nn
 
 from policies.learned.config import DetectorConfig
 from policies.learned.grid import normalised_coordinates, sample_grid
+from policies.learned.layers import Conv3d, PointwiseMLP
 
 # Point features: xyz relative to the grid centre (3) and the outward normal (3).
 POINT_INPUT = 6
@@ -27,19 +28,10 @@ VOXEL_INPUT = 4
 
 def _conv_block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
     return nn.Sequential(
-        nn.Conv3d(cin, cout, 3, stride=stride, padding=1, bias=False),
+        Conv3d(cin, cout, 3, stride=stride, padding=1, bias=False),
         nn.BatchNorm3d(cout),
         nn.ReLU(inplace=True),
     )
-
-
-def shared_mlp(channels: tuple[int, ...], dims: int = 1) -> nn.Sequential:
-    """1x1 convolutions with BatchNorm and ReLU over (B, C, N) (dims=1) or (B, C, M, K) (dims=2)."""
-    conv, norm = (nn.Conv1d, nn.BatchNorm1d) if dims == 1 else (nn.Conv2d, nn.BatchNorm2d)
-    layers: list[nn.Module] = []
-    for cin, cout in itertools.pairwise(channels):
-        layers += [conv(cin, cout, 1, bias=False), norm(cout), nn.ReLU(inplace=True)]
-    return nn.Sequential(*layers)
 
 
 class UNet3d(nn.Module):
@@ -68,14 +60,14 @@ class UNet3d(nn.Module):
 
 
 class PointVoxelBackbone(nn.Module):
-    """(B, N, 3) points and (B, N, 3) normals -> (B, feature_dim, N) features."""
+    """(B, N, 3) points and (B, N, 3) normals -> (B, N, feature_dim) features (channels last)."""
 
     def __init__(self, config: DetectorConfig) -> None:
         super().__init__()
         self.config = config
         self.unet = UNet3d(VOXEL_INPUT, config.unet_channels)
-        self.point_mlp = shared_mlp((POINT_INPUT, *config.point_channels))
-        self.fuse = shared_mlp((config.unet_channels[0] + config.point_channels[-1], config.feature_dim))
+        self.point_mlp = PointwiseMLP((POINT_INPUT, *config.point_channels))
+        self.fuse = PointwiseMLP((config.unet_channels[0] + config.point_channels[-1], config.feature_dim))
 
     def grid_frame(self, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(origin (B, 1, 3), extent (B, 1, 3)) of each cloud's grid: centred on its bounding box."""
@@ -103,5 +95,5 @@ class PointVoxelBackbone(nn.Module):
         voxel = self.unet(self.voxelise(points, normals, origin))
         devoxelised = sample_grid(voxel, normalised_coordinates(points, origin, extent))
         centred = points - (origin + extent / 2.0)
-        point = self.point_mlp(torch.cat([centred, normals], dim=-1).transpose(1, 2))
-        return self.fuse(torch.cat([devoxelised, point], dim=1))
+        point = self.point_mlp(torch.cat([centred, normals], dim=-1))  # (B, N, C_p)
+        return self.fuse(torch.cat([devoxelised.transpose(1, 2), point], dim=-1))

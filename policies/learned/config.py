@@ -29,7 +29,6 @@ class DetectorConfig:
     fps_pool: FPS runs over the first this many graspable points of the randomly ordered cloud.
     crop_radii_m, crop_hmin_m, depths_m: the multi-scale cylinders (radius i with hmax = depth i).
     crop_samples: points per cylinder, padded by repeating the first (the authors: 64; GSNet: 16).
-    crop_candidates: the nearest points of each scale's prefix tested against the cylinder.
     crop_prefix_factor: scale i groups from the first N * min(1, factor * (r0 / r_i)^2) points of
         the randomly ordered cloud, so wide cylinders do not examine every point (see grouping).
     crop_mlp: the cylinders' shared MLP (the authors: 3-64-128-256).
@@ -50,7 +49,6 @@ class DetectorConfig:
     crop_hmin_m: float = -0.02
     depths_m: tuple[float, ...] = GRASPNET_DEPTHS_M
     crop_samples: int = 32
-    crop_candidates: int = 128
     crop_prefix_factor: float = 0.5
     crop_mlp: tuple[int, ...] = (32, 64, 128)
     decode_width_factor: float = 1.2

@@ -18,9 +18,16 @@ import torch
 from torch import nn
 from torch.profiler import record_function
 
-from policies.learned.backbone import PointVoxelBackbone, shared_mlp
+from policies.learned.backbone import PointVoxelBackbone
 from policies.learned.config import NETWORK_MAX_WIDTH_M, DetectorConfig
-from policies.learned.grouping import crop_prefixes, cylinder_crop, farthest_point_sample
+from policies.learned.grouping import (
+    ball_neighbours,
+    crop_prefixes,
+    cylinder_ball_sq,
+    cylinder_crop,
+    farthest_point_sample,
+)
+from policies.learned.layers import PointwiseMLP, pointwise_head
 from policies.learned.rotation import approach_angle_to_matrix
 
 # Operation-head outputs per depth: score, sin 2a, cos 2a, width.
@@ -58,7 +65,7 @@ class DetectorOutput:
 @dataclass
 class SeedStage:
     """The first stage's results: the input points (B, N, 3), objectness (B, 2, N), graspness
-    (B, N), seed_index (B, M), seed_xyz (B, M, 3), seed_features (B, F, M) and view (B, M, 3)."""
+    (B, N), seed_index (B, M), seed_xyz (B, M, 3), seed_features (B, M, F) and view (B, M, 3)."""
 
     points: torch.Tensor
     objectness: torch.Tensor
@@ -69,10 +76,6 @@ class SeedStage:
     view: torch.Tensor
 
 
-def _head(cin: int, hidden: tuple[int, ...], cout: int) -> nn.Sequential:
-    return nn.Sequential(shared_mlp((cin, *hidden)), nn.Conv1d(hidden[-1], cout, 1))
-
-
 class GraspDetector(nn.Module):
     """points (B, N, 3) and normals (B, N, 3), in random order -> `DetectorOutput`."""
 
@@ -81,12 +84,12 @@ class GraspDetector(nn.Module):
         cfg = self.config = config or DetectorConfig()
         f = cfg.feature_dim
         self.backbone = PointVoxelBackbone(cfg)
-        self.graspable = _head(f, (f,), 3)
-        self.approach = _head(f, (f,), 3)
-        self.crops = nn.ModuleList(shared_mlp((3, *cfg.crop_mlp), dims=2) for _ in cfg.crop_radii_m)
-        self.crop_fuse = nn.Conv1d(len(cfg.crop_radii_m) * cfg.crop_mlp[-1], f, 1)
-        self.gate = nn.Sequential(nn.Conv1d(f, f, 1), nn.Sigmoid())
-        self.operation = _head(f, (128, 128), _OPERATION * len(cfg.depths_m))
+        self.graspable = pointwise_head(f, (f,), 3)
+        self.approach = pointwise_head(f, (f,), 3)
+        self.crops = nn.ModuleList(PointwiseMLP((3, *cfg.crop_mlp)) for _ in cfg.crop_radii_m)
+        self.crop_fuse = nn.Linear(len(cfg.crop_radii_m) * cfg.crop_mlp[-1], f)
+        self.gate = nn.Sequential(nn.Linear(f, f), nn.Sigmoid())
+        self.operation = pointwise_head(f, (128, 128), _OPERATION * len(cfg.depths_m))
 
     def seeds(self, points: torch.Tensor, objectness: torch.Tensor, graspness: torch.Tensor) -> torch.Tensor:
         """(B, M) seed indices: FPS over graspable object points (all object points, or all points,
@@ -98,17 +101,17 @@ class GraspDetector(nn.Module):
     def seed_stage(self, points: torch.Tensor, normals: torch.Tensor) -> SeedStage:
         """Backbone, graspable head, seeds and their regressed views."""
         with record_function("detector.backbone"):
-            features = self.backbone(points, normals)  # (B, F, N)
+            features = self.backbone(points, normals)  # (B, N, F)
         with record_function("detector.graspable"):
-            graspable = self.graspable(features)
-        objectness, graspness = graspable[:, :2], graspable[:, 2]
+            graspable = self.graspable(features)  # (B, N, 3)
+        objectness, graspness = graspable[..., :2].transpose(1, 2), graspable[..., 2]
         with record_function("detector.seeds"):
             seed_index = self.seeds(points.detach(), objectness.detach(), graspness.detach())
-        gather = seed_index[:, None, :].expand(-1, features.shape[1], -1)
-        seed_features = torch.gather(features, 2, gather)  # (B, F, M)
+        gather = seed_index[..., None].expand(-1, -1, features.shape[2])
+        seed_features = torch.gather(features, 1, gather)  # (B, M, F)
         seed_xyz = torch.gather(points, 1, seed_index[..., None].expand(-1, -1, 3))
         with record_function("detector.view"):
-            view = self.approach(seed_features).transpose(1, 2)  # (B, M, 3)
+            view = self.approach(seed_features)  # (B, M, 3)
         return SeedStage(points, objectness, graspness, seed_index, seed_xyz, seed_features, view)
 
     def grasp_stage(self, stage: SeedStage, crop_views: torch.Tensor | None = None) -> DetectorOutput:
@@ -121,19 +124,23 @@ class GraspDetector(nn.Module):
         rotation = approach_angle_to_matrix(-along, torch.zeros_like(along[..., 0]))
         pooled = []
         prefixes = crop_prefixes(points.shape[1], cfg.crop_radii_m, cfg.crop_prefix_factor)
-        with record_function("detector.crop_distances"):
-            sq_distance = torch.cdist(seed_xyz.detach(), points[:, : max(prefixes)].detach()).square()
-        for mlp, radius, depth, prefix in zip(
-            self.crops, cfg.crop_radii_m, cfg.depths_m, prefixes, strict=True
+        balls = [
+            cylinder_ball_sq(r, cfg.crop_hmin_m, d)
+            for r, d in zip(cfg.crop_radii_m, cfg.depths_m, strict=True)
+        ]
+        with record_function("detector.crop_neighbours"):
+            pairs = ball_neighbours(seed_xyz.detach(), points.detach(), balls, prefixes)
+        for mlp, radius, depth, scale_pairs in zip(
+            self.crops, cfg.crop_radii_m, cfg.depths_m, pairs, strict=True
         ):
             with record_function("detector.crop_group"):
-                crop = cylinder_crop(points, seed_xyz, rotation, sq_distance, radius, cfg.crop_hmin_m, depth,
-                                     cfg.crop_samples, cfg.crop_candidates, prefix)  # fmt: skip
+                crop = cylinder_crop(points.detach(), seed_xyz.detach(), rotation, scale_pairs, radius,
+                                     cfg.crop_hmin_m, depth, cfg.crop_samples)  # fmt: skip
             with record_function("detector.crop_mlp"):
-                pooled.append(mlp(crop.permute(0, 3, 1, 2)).max(dim=3).values)  # (B, C, M)
+                pooled.append(mlp(crop).amax(dim=2))  # (B, M, C)
         with record_function("detector.operation"):
-            fused = self.crop_fuse(torch.cat(pooled, dim=1)) + self.gate(seed_features) * seed_features
-            ops = self.operation(fused).reshape(b, len(cfg.depths_m), _OPERATION, m).permute(0, 3, 1, 2)
+            fused = self.crop_fuse(torch.cat(pooled, dim=-1)) + self.gate(seed_features) * seed_features
+            ops = self.operation(fused).reshape(b, m, len(cfg.depths_m), _OPERATION)
         return DetectorOutput(
             objectness=stage.objectness,
             graspness=stage.graspness,

@@ -5,9 +5,8 @@ the points with local x in (hmin, hmax) and y^2 + z^2 < r^2; the first `nsample`
 index order are kept, padded by repeating the first, centred and rotated into the gripper frame.
 The cloud is in random order (the detector samples it so), so the first points in index order are
 a uniform random subset, and they lie in a prefix of the cloud: scale i looks only at the first
-N * min(1, factor * (r0 / r_i)^2) points, where a wide cylinder still finds enough of them. The
-`candidates` nearest points of that prefix are tested against the cylinder; where the ball around
-the cylinder holds no more than that (the prefixes are sized so), this is exactly the authors' rule.
+N * min(1, factor * (r0 / r_i)^2) points, where a wide cylinder still finds enough of them. Within
+its prefix the rule is the authors' exactly: every point of the ball around the cylinder is tested.
 """
 
 from __future__ import annotations
@@ -16,6 +15,12 @@ import math
 
 import numpy as np
 import torch
+
+from policies.cloud import farthest_point_indices
+
+# The ball prefilter is widened by this factor, so rounding in the squared distances can never drop
+# a point that the exact cylinder test (in the gripper frame) would keep.
+_BALL_MARGIN = 1.01
 
 
 def farthest_point_sample(
@@ -31,22 +36,8 @@ def farthest_point_sample(
     members, exists = _first_k(valid, pool or n)  # (B, P)
     candidates = torch.gather(points, 1, members[..., None].expand(-1, -1, 3)).detach().cpu().numpy()
     counts = exists.sum(dim=1).cpu().numpy()
-    chosen = np.stack([_fps(candidates[i, : counts[i]], count) for i in range(b)])
+    chosen = np.stack([farthest_point_indices(candidates[i, : counts[i]], count) for i in range(b)])
     return torch.gather(members, 1, torch.from_numpy(chosen).to(members.device))
-
-
-def _fps(points: np.ndarray, count: int) -> np.ndarray:
-    """(count,) FPS indices into (P, 3) points from row 0, repeating cyclically past P. In numpy:
-    a loop of small steps costs several times less than in torch on CPU."""
-    chosen = np.empty(min(count, len(points)), dtype=np.int64)
-    distance = np.full(len(points), np.inf, dtype=points.dtype)
-    current = 0
-    for i in range(len(chosen)):
-        chosen[i] = current
-        diff = points - points[current]
-        np.minimum(distance, np.einsum("ij,ij->i", diff, diff), out=distance)
-        current = int(distance.argmax())
-    return chosen[np.arange(count) % len(chosen)]
 
 
 def _first_k(mask: torch.Tensor, k: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -58,45 +49,99 @@ def _first_k(mask: torch.Tensor, k: int) -> tuple[torch.Tensor, torch.Tensor]:
     return index, top < length
 
 
+def squared_distances(seeds: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+    """(B, M, P) squared distances between seeds (B, M, 3) and points (B, P, 3): |s|^2 + |p|^2 -
+    2 s.p as one batched product of augmented (B, M, 5) and (B, 5, P) matrices. Accurate to float32
+    rounding of the coordinates' magnitude: callers pass coordinates centred near the cloud."""
+    s_aug = torch.cat(
+        [-2.0 * seeds, seeds.square().sum(-1, keepdim=True), torch.ones_like(seeds[..., :1])], -1
+    )
+    p_aug = torch.cat([points, torch.ones_like(points[..., :1]), points.square().sum(-1, keepdim=True)], -1)
+    return s_aug @ p_aug.transpose(1, 2)
+
+
+def cylinder_ball_sq(radius_m: float, hmin_m: float, hmax_m: float) -> float:
+    """Squared radius of a ball around the seed that holds its cylinder, widened by the margin."""
+    return (radius_m**2 + max(hmin_m**2, hmax_m**2)) * _BALL_MARGIN
+
+
+def ball_neighbours(
+    seeds: torch.Tensor, points: torch.Tensor, balls_sq: list[float], prefixes: list[int], tile: int = 2048
+) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """Per ball i: (row, column), the (seed row b * M + m, point index < prefixes[i]) pairs with
+    squared distance under balls_sq[i], ordered by row then column. Seeds (B, M, 3), points
+    (B, N, 3). The distances are computed once per tile of points for all balls, so each block
+    stays in cache (1.3 to 1.5x faster here than one (B, M, N) matrix)."""
+    centre = points.mean(dim=1, keepdim=True)
+    seeds, points = seeds - centre, points - centre
+    found: list[list[tuple[torch.Tensor, torch.Tensor]]] = [[] for _ in balls_sq]
+    for start in range(0, max(prefixes), tile):
+        block = squared_distances(seeds, points[:, start : start + tile])  # (B, M, T)
+        for i, (ball, prefix) in enumerate(zip(balls_sq, prefixes, strict=True)):
+            width = min(block.shape[2], prefix - start)
+            if width <= 0:
+                continue
+            flat = torch.flatten(block[:, :, :width] < ball).nonzero()[:, 0]
+            found[i].append((flat // width, flat % width + start))
+    pairs = []
+    for parts in found:
+        row, column = torch.cat([p[0] for p in parts]), torch.cat([p[1] for p in parts])
+        order = torch.sort(row, stable=True).indices  # tiles come in column order: stable keeps it
+        pairs.append((row[order], column[order]))
+    return pairs
+
+
+def cylinder_members(
+    points: torch.Tensor,
+    seeds: torch.Tensor,
+    rotations: torch.Tensor,
+    pairs: tuple[torch.Tensor, torch.Tensor],
+    radius_m: float,
+    hmin_m: float,
+    hmax_m: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """(row (E,), centred (E, 3)): the candidate pairs inside the cylinder, by row then column, and
+    each point minus its seed (world axes). Arguments as `cylinder_crop`."""
+    b, m, _ = seeds.shape
+    n = points.shape[1]
+    row, column = pairs
+    centred = points.reshape(b * n, 3).index_select(0, (row // m) * n + column)
+    centred = centred - seeds.reshape(b * m, 3).index_select(0, row)
+    axial = (centred * rotations[..., 0].reshape(b * m, 3).index_select(0, row)).sum(-1)
+    radial_sq = centred.square().sum(-1) - axial.square()
+    inside = torch.nonzero((axial > hmin_m) & (axial < hmax_m) & (radial_sq < radius_m**2))[:, 0]
+    return row[inside], centred[inside]
+
+
 def cylinder_crop(
     points: torch.Tensor,
     seeds: torch.Tensor,
     rotations: torch.Tensor,
-    sq_distance: torch.Tensor,
+    pairs: tuple[torch.Tensor, torch.Tensor],
     radius_m: float,
     hmin_m: float,
     hmax_m: float,
     samples: int,
-    candidates: int,
-    prefix: int,
 ) -> torch.Tensor:
     """(B, M, samples, 3) gripper-frame coordinates of each seed's cylinder points.
 
     Args:
         points (B, N, 3) in random order; seeds (B, M, 3); rotations (B, M, 3, 3) grasp frame ->
-        world (columns approach, closing, height); sq_distance (B, M, N) squared seed-point
-        distances (shared by the scales); prefix: how many leading points to search.
+        world (columns approach, closing, height); pairs: the candidate (row, column) pairs of a
+        ball that holds the cylinder, by row then column (`ball_neighbours`).
     """
-    cloud = points[:, :prefix]
-    ball = radius_m**2 + max(hmin_m**2, hmax_m**2)
-    near, index = torch.topk(sq_distance[:, :, :prefix], min(candidates, prefix), dim=-1, largest=False)
-    found = near < ball  # (B, M, K): the nearest candidates, those in the ball
-    b, m, k = index.shape
-    gathered = torch.gather(cloud, 1, index.reshape(b, m * k, 1).expand(-1, -1, 3)).reshape(b, m, k, 3)
-    local = (gathered - seeds[:, :, None, :]) @ rotations  # (p - c) R = (R^T (p - c))^T
-    inside = found & (local[..., 0] > hmin_m) & (local[..., 0] < hmax_m)
-    inside &= local[..., 1].square() + local[..., 2].square() < radius_m**2
-    # The first `samples` inside points in cloud index order (not nearest first).
-    key = torch.where(inside, index, index + prefix)
-    first, slot = torch.topk(key, min(samples, k), dim=-1, largest=False, sorted=True)
-    exists = first < prefix
-    slot = torch.where(exists, slot, slot[..., :1])
-    crop = torch.gather(local, 2, slot[..., None].expand(-1, -1, -1, 3))
-    empty = ~exists[..., :1]  # a seed with no point in its cylinder gets zeros
-    crop = torch.where(empty[..., None], torch.zeros_like(crop), crop)
-    if crop.shape[2] < samples:
-        crop = torch.cat([crop, crop[:, :, :1].expand(-1, -1, samples - crop.shape[2], -1)], dim=2)
-    return crop
+    b, m, _ = seeds.shape
+    row, centred = cylinder_members(points, seeds, rotations, pairs, radius_m, hmin_m, hmax_m)
+    count = torch.bincount(row, minlength=b * m)
+    rank = torch.arange(len(row), device=row.device) - (torch.cumsum(count, 0) - count)[row]
+    first = torch.nonzero(rank < samples)[:, 0]
+    crop = centred.new_zeros(b * m, samples, 3)
+    crop[row[first], rank[first]] = centred[first]
+    # Pad by repeating the first point; a seed with no point in its cylinder keeps zeros.
+    pad = torch.arange(samples, device=crop.device)[None, :] >= count[:, None]
+    crop = torch.where(pad[..., None], crop[:, :1], crop)
+    crop = torch.bmm(crop, rotations.reshape(b * m, 3, 3))  # rows (p - c)^T R: the gripper frame
+    return crop.reshape(b, m, samples, 3)
 
 
 def crop_prefixes(n_points: int, radii_m: tuple[float, ...], factor: float) -> list[int]:

@@ -6,7 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from policies.cloud import TABLE_CLEARANCE_M, CloudError, depth_cloud, image_normals, voxel_downsample
+from policies.cloud import (
+    TABLE_CLEARANCE_M,
+    CloudError,
+    depth_cloud,
+    farthest_point_indices,
+    image_normals,
+    voxel_downsample,
+)
 from policies.observation import TABLE_TOP_Z, ObservationError, observation_cloud
 
 WIDTH, HEIGHT, FOCAL, CAMERA_Z_M = 64, 48, 60.0, 0.5
@@ -136,3 +143,21 @@ def test_isolated_pixel_has_no_normal_and_is_dropped() -> None:
     cam = np.zeros((HEIGHT, WIDTH, 3))
     normals, ok = image_normals(cam, depth > 0)
     assert not ok.any() and not normals.any()
+
+
+def _brute_force_fps(points: np.ndarray, count: int) -> list[int]:
+    chosen = [0]
+    while len(chosen) < count:
+        nearest = np.min(np.linalg.norm(points[:, None] - points[chosen][None], axis=2), axis=1)
+        chosen.append(int(np.argmax(nearest)))
+    return chosen
+
+
+def test_farthest_points_match_the_definition_and_repeat_past_the_cloud() -> None:
+    points = np.random.default_rng(5).normal(size=(200, 3))
+    assert farthest_point_indices(points, 30).tolist() == _brute_force_fps(points, 30)
+    assert farthest_point_indices(points.astype(np.float32), 30).tolist() == _brute_force_fps(points, 30)
+    line = np.array([[0.0, 0, 0], [1.0, 0, 0], [3.0, 0, 0]])
+    assert farthest_point_indices(line, 5).tolist() == [0, 2, 1, 0, 2]
+    with pytest.raises(CloudError, match="P >= 1"):
+        farthest_point_indices(np.zeros((0, 3)), 4)

@@ -20,7 +20,6 @@ TINY = DetectorConfig(
     n_seeds=32,
     fps_pool=256,
     crop_samples=8,
-    crop_candidates=64,
     crop_mlp=(8, 16),
 )
 

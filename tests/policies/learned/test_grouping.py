@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from policies.learned.grouping import crop_prefixes, cylinder_crop, farthest_point_sample
+from policies.learned.grouping import (
+    ball_neighbours,
+    crop_prefixes,
+    cylinder_ball_sq,
+    cylinder_crop,
+    farthest_point_sample,
+    squared_distances,
+)
 from policies.learned.rotation import approach_angle_to_matrix
 
 
@@ -35,18 +42,27 @@ def _reference(points: np.ndarray, seed: np.ndarray, rotation: np.ndarray, r: fl
 
 def test_cylinder_crop_keeps_the_first_points_in_index_order_padded_by_the_first() -> None:
     rng = np.random.default_rng(3)
-    points = rng.uniform(-0.06, 0.06, size=(1, 3000, 3))
-    seeds = points[:, :6] + rng.normal(scale=0.005, size=(1, 6, 3))
+    points = rng.uniform(-0.06, 0.06, size=(2, 3000, 3))
+    seeds = points[:, :6] + rng.normal(scale=0.005, size=(2, 6, 3))
     seeds[0, 5] = [1.0, 1.0, 1.0]  # nothing near: all zeros
+    seeds[1, 0] = points[1, 0] * 4.0  # near the edge: few points, padded
     rotation = approach_angle_to_matrix(
-        torch.from_numpy(rng.normal(size=(1, 6, 3))), torch.zeros(1, 6, dtype=torch.float64)
+        torch.from_numpy(rng.normal(size=(2, 6, 3))), torch.zeros(2, 6, dtype=torch.float64)
     )
     pts, sds = torch.from_numpy(points), torch.from_numpy(seeds)
-    sq = torch.cdist(sds, pts).square()
-    crop = cylinder_crop(pts, sds, rotation, sq, 0.02, -0.02, 0.01, 16, candidates=3000, prefix=3000)
-    for m in range(6):
-        expected = _reference(points[0], seeds[0, m], rotation[0, m].numpy(), 0.02, -0.02, 0.01, 16)
-        np.testing.assert_allclose(crop[0, m].numpy(), expected, atol=1e-12)
+    sq = squared_distances(sds, pts)
+    np.testing.assert_allclose(sq.numpy(), torch.cdist(sds, pts).square().numpy(), atol=1e-12)
+    scales = ((3000, 0.02, 0.01), (700, 0.04, 0.03))
+    balls = [cylinder_ball_sq(r, -0.02, hmax) for _, r, hmax in scales]
+    pairs = ball_neighbours(sds, pts, balls, [prefix for prefix, _, _ in scales], tile=256)
+    for (prefix, r, hmax), scale_pairs in zip(scales, pairs, strict=True):
+        crop = cylinder_crop(pts, sds, rotation, scale_pairs, r, -0.02, hmax, 16)
+        for b in range(2):
+            for m in range(6):
+                expected = _reference(
+                    points[b, :prefix], seeds[b, m], rotation[b, m].numpy(), r, -0.02, hmax, 16
+                )
+                np.testing.assert_allclose(crop[b, m].numpy(), expected, atol=1e-12)
 
 
 def test_wider_scales_search_shorter_prefixes() -> None:
