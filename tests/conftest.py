@@ -9,7 +9,9 @@ from typing import Any
 import pytest
 import trimesh
 
+from harness.errors import MenagerieError
 from harness.headless import configure_gl
+from harness.sim.robot import ROBOTIQ_ENTRY, ROBOTIQ_ROBOT, UR10E_ENTRY, UR10E_ROBOT, load_menagerie
 
 # The harness's own GL choice (the user's MUJOCO_GL, else EGL or OSMesa without a display), as
 # `import harness` makes it; explicit here because pytest imports the conftest files of the paths
@@ -59,3 +61,13 @@ def small_split(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path]:
     result = run_split(config, out, workers=1)
     assert not result.failed and len(result.generated) == 2, result.failed
     return config, out
+
+
+@pytest.fixture(scope="session")
+def menagerie() -> None:
+    """Skip, with the reason, where the UR10e and 2F-85 models cannot be loaded."""
+    try:
+        load_menagerie(UR10E_ROBOT, UR10E_ENTRY)
+        load_menagerie(ROBOTIQ_ROBOT, ROBOTIQ_ENTRY)
+    except MenagerieError as exc:
+        pytest.skip(str(exc))

@@ -6,9 +6,6 @@ import pytest
 import trimesh
 from tiny_assets import TinyAsset, tiny_asset
 
-from harness.errors import MenagerieError
-from harness.sim.robot import ROBOTIQ_ENTRY, ROBOTIQ_ROBOT, UR10E_ENTRY, UR10E_ROBOT, load_menagerie
-
 
 @pytest.fixture(scope="session")
 def box_asset() -> TinyAsset:
@@ -26,13 +23,3 @@ def five_assets() -> list[TinyAsset]:
         tiny_asset("cyl_a", trimesh.creation.cylinder(radius=0.025, height=0.07, sections=16)),
         tiny_asset("cyl_b", trimesh.creation.cylinder(radius=0.02, height=0.08, sections=16)),
     ]
-
-
-@pytest.fixture(scope="session")
-def menagerie() -> None:
-    """Skip, with the reason, where the UR10e and 2F-85 models cannot be loaded."""
-    try:
-        load_menagerie(UR10E_ROBOT, UR10E_ENTRY)
-        load_menagerie(ROBOTIQ_ROBOT, ROBOTIQ_ENTRY)
-    except MenagerieError as exc:
-        pytest.skip(str(exc))
