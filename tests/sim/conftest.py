@@ -1,3 +1,0 @@
-"""Fixtures for tests that need the Menagerie robot models."""
-
-from __future__ import annotations
