@@ -15,7 +15,7 @@ from harness.cli.datagen_cmd import Datagen
 from harness.cli.eval_ap_cmd import EvalAp
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
 from harness.cli.run_cmd import Compare, Report, Run, View
-from harness.cli.train_cmd import TrainDetector, TrainPlot
+from harness.cli.train_cmd import TrainDetector, TrainPlot, TrainShip
 from harness.errors import GraspbenchError
 
 AssetsCommand = (
@@ -55,6 +55,7 @@ class Labels:
 TrainCommand = (
     Annotated[TrainDetector, tyro.conf.subcommand("detector")]
     | Annotated[TrainPlot, tyro.conf.subcommand("plot")]
+    | Annotated[TrainShip, tyro.conf.subcommand("ship")]
 )
 
 

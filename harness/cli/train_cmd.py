@@ -20,7 +20,7 @@ class TrainDetector:
     """Train the detector (L_grasp, plus phi x L_PCR with --pcr) on a datagen split; resumable.
 
     Writes into --out: train_config.json, checkpoint.pt (every --checkpoint-minutes), losses.csv,
-    losses.png and, at the end, detector.pt (copy it to policies/learned/weights/ to ship it).
+    losses.png and, at the end, detector.pt (`graspbench train ship` puts it where policies find it).
     """
 
     pcr: bool = False
@@ -96,4 +96,27 @@ class TrainPlot:
         last = rows[-1] if rows else {}
         print(f"{len(rows)} steps in {path}; plot: {self.out / 'losses.png'}")
         print(", ".join(f"{k} {v}" for k, v in last.items()))
+        return 0
+
+
+@dataclass(frozen=True)
+class TrainShip:
+    """Ship a finished run: its detector.pt as policies/learned/weights/NAME.pt, a model card NAME.md
+    written from the run's records, and the loss curve NAME_losses.png."""
+
+    out: Path
+    """The finished run folder."""
+    name: str
+    """The model's name: `baseline` and `pcr` are the policies graspbench registers."""
+    dest: Path | None = None
+    """Where to write (default: the installed package's policies/learned/weights)."""
+
+    def run(self) -> int:
+        from importlib import resources  # noqa: PLC0415
+
+        from policies.learned.card import ship  # noqa: PLC0415 (torch stays out of the CLI import)
+
+        dest = self.dest or Path(str(resources.files("policies.learned") / "weights"))
+        weights, card = ship(self.out, self.name, dest)
+        print(f"weights: {weights}\nmodel card: {card}")
         return 0

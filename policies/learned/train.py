@@ -15,9 +15,11 @@ import csv
 import dataclasses
 import json
 import math
+import platform
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -38,11 +40,23 @@ CHECKPOINT = "checkpoint.pt"
 LOSSES_CSV = "losses.csv"
 WEIGHTS = "detector.pt"
 CONFIG_JSON = "train_config.json"
+SESSIONS = "sessions.jsonl"
 BN_MOMENTUM_INIT, BN_DECAY, BN_DECAY_EPOCHS, BN_MOMENTUM_MIN = 0.5, 0.5, 2, 0.001
 
 
 class TrainingError(GraspbenchError):
     """Training cannot start or continue (a config that differs from the run's, a loss gone NaN)."""
+
+
+def cpu_name() -> str:
+    """The CPU model, for the records a run and its card keep."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
 
 
 @dataclass(frozen=True)
@@ -128,6 +142,15 @@ class Trainer:
         )
         self.step = 0
         self._setup(resume)
+        self._record_session()
+
+    def _record_session(self) -> None:
+        """Append this (re)start's machine to sessions.jsonl, for the model card."""
+        record = {"started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                  "from_step": self.step, "cpu": cpu_name(), "threads": torch.get_num_threads(),
+                  "torch": torch.__version__}  # fmt: skip
+        with (self.out / SESSIONS).open("a") as fh:
+            fh.write(json.dumps(record) + "\n")
 
     def _setup(self, resume: bool) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
@@ -144,6 +167,7 @@ class Trainer:
                 )
             recorded.write_text(json.dumps(mine, indent=1))
             (self.out / LOSSES_CSV).unlink(missing_ok=True)
+            (self.out / SESSIONS).unlink(missing_ok=True)
             return
         if not recorded.is_file() or json.loads(recorded.read_text()) != mine:
             raise TrainingError(

@@ -1,0 +1,139 @@
+"""Shipping trained weights: the weights file, its loss curve and a model card written from the run.
+
+`graspbench train ship` copies a finished run's detector.pt to `policies/learned/weights/<name>.pt`
+and writes `<name>.md` and `<name>_losses.png` beside it. Every number on the card comes from the
+run's own records (train_config.json, losses.csv, the weights file's metadata); evaluation results
+are linked, not copied, since they live in benchmarks/results/ with the commands that made them.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import statistics
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from policies.learned.checkpoint import WeightsError, load_detector, load_file
+from policies.learned.plot import plot_losses
+from policies.learned.train import LOSSES_CSV, SESSIONS, WEIGHTS, cpu_name
+
+# The repository keeps weights small enough to commit (the design card's limit).
+MAX_WEIGHTS_BYTES = 20 * 1024**2
+# Loss terms the card tabulates, in the order of L_grasp (+ PCR), and the total.
+_SKIP = {"global_step", "epoch", "step", "lr", "seconds"}
+
+
+def _sessions(run: Path) -> str:
+    """The machines of a run's (re)starts, from its sessions.jsonl."""
+    path = run / SESSIONS
+    if not path.is_file():
+        return f"not recorded (no {SESSIONS}); shipped on {cpu_name()}, torch {torch.__version__}"
+    seen = []
+    for line in path.read_text().splitlines():
+        s = json.loads(line)
+        text = f"{s['cpu']}, {s['threads']} torch threads, torch {s['torch']}"
+        if text not in seen:
+            seen.append(text)
+    return "; ".join(seen)
+
+
+def _epoch_means(rows: list[dict[str, str]], epoch: int) -> dict[str, float]:
+    chosen = [r for r in rows if int(r["epoch"]) == epoch]
+    terms = [k for k in rows[0] if k not in _SKIP]
+    return {k: statistics.fmean(float(r[k]) for r in chosen) for k in terms}
+
+
+def model_card(name: str, run: Path, weights: Path) -> str:
+    """The markdown card of the weights `weights` trained in run folder `run`."""
+    meta = load_file(weights, "detector weights")
+    train: dict[str, Any] = meta["train"]
+    rows = list(csv.DictReader((run / LOSSES_CSV).open()))
+    if not rows:
+        raise WeightsError(f"{run / LOSSES_CSV} is empty: {run} is not a finished training run")
+    model = load_detector(weights)
+    parameters = sum(p.numel() for p in model.parameters())
+    seconds = [float(r["seconds"]) for r in rows]
+    last = max(int(r["epoch"]) for r in rows)
+    first_means, last_means = _epoch_means(rows, 0), _epoch_means(rows, last)
+    pcr = train["pcr_config"]
+    if train["pcr"]:
+        off = [t for t in ("antipodal", "collision", "surface") if not pcr[t]]
+        loss = (f"L_grasp + {pcr['weight']} x L_PCR (collision {pcr['collision_m']} m, surface "
+                f"{pcr['surface_m']} m{', without ' + ', '.join(off) if off else ''})")  # fmt: skip
+    else:
+        loss = "L_grasp only (no PCR)"
+    flags = ["--pcr"] if train["pcr"] else ["--no-pcr"]
+    if train["pcr"] and pcr["collision_m"] > pcr["surface_m"]:
+        flags.append("--thresholds paper-text")
+    flags += [f"--epochs {train['epochs']}", f"--seed {train['seed']}"]
+    lines = [
+        f"# Model card: `{name}`",
+        "",
+        f"The paper's 6-DoF grasp detector (`policies/learned/`, docs/detector.md) trained with {loss}.",
+        "",
+        "## Reproduce",
+        "",
+        "```bash",
+        "graspbench datagen --split train",
+        f"graspbench train detector {' '.join(flags)} --out runs/{name}",
+        f"graspbench train ship --out runs/{name} --name {name}",
+        "```",
+        "",
+        "## Training",
+        "",
+        "| what | value |",
+        "|---|---|",
+        f"| data | the `train` datagen split, sha256 `{meta['data_sha256']}` |",
+        f"| schedule | {train['epochs']} epochs, {len(rows)} steps of batch {train['batch_size']}, "
+        f"Adam with OneCycleLR to {train['max_lr']}, yaw augmentation {train['augment']} |",
+        f"| seed | {train['seed']} |",
+        f"| step time | {sum(seconds) / 3600:.2f} h summed (data loading included; start-up and "
+        f"checkpoints not), median {statistics.median(seconds):.2f} s/step |",
+        f"| trained on | {_sessions(run)} |",
+        f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.1f} MB file) |",
+        "",
+        f"Mean loss terms over the first and the last epoch (curve: `{name}_losses.png`):",
+        "",
+        "| term | epoch 0 | epoch " + str(last) + " |",
+        "|---|---|---|",
+        *(f"| {k} | {first_means[k]:.4f} | {last_means[k]:.4f} |" for k in first_means),
+        "",
+        "## Detector config",
+        "",
+        "```json",
+        json.dumps(meta["config"], indent=1),
+        "```",
+        "",
+        "## Results",
+        "",
+        "GraspNet AP on the `seen`, `similar` and `novel` splits: benchmarks/results/eval_ap.md.",
+        "Physical trials under the paper's protocol: benchmarks/results/ (see benchmarks/README.md).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def ship(run: Path, name: str, dest: Path) -> tuple[Path, Path]:
+    """Copy run/detector.pt to dest/<name>.pt with its card and loss curve; (weights, card)."""
+    source = run / WEIGHTS
+    if not source.is_file():
+        raise WeightsError(
+            f"{source} does not exist: the run in {run} has not finished; resume it with "
+            f"`graspbench train detector --out {run} --resume` (same options)"
+        )
+    size = source.stat().st_size
+    if size > MAX_WEIGHTS_BYTES:
+        limit = MAX_WEIGHTS_BYTES / 1024**2
+        raise WeightsError(f"{source} is {size / 1024**2:.1f} MB, over the {limit:g} MB a repository "
+                           "should carry; shrink the network or host the file")  # fmt: skip
+    dest.mkdir(parents=True, exist_ok=True)
+    card_text = model_card(name, run, source)
+    weights, card = dest / f"{name}.pt", dest / f"{name}.md"
+    shutil.copyfile(source, weights)
+    plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
+    card.write_text(card_text)
+    return weights, card
