@@ -18,10 +18,14 @@ from typing import Any
 from policies.base import Policy, PolicyError
 
 ENTRY_POINT_GROUP = "graspbench.policies"
-# Built-in name -> (module, policy class, config class); resolved lazily.
-_BUILTINS: Mapping[str, tuple[str, str, str]] = {
-    "random": ("policies.random_policy", "RandomPolicy", "RandomPolicyConfig"),
-    "antipodal": ("policies.antipodal", "AntipodalPolicy", "AntipodalConfig"),
+_DETECTOR = ("policies.learned.policy", "DetectorPolicy", "DetectorPolicyConfig")
+# Built-in name -> (module, policy class, config class, default options); resolved lazily. The two
+# learned ones are the same detector with the shipped weights of that name.
+_BUILTINS: Mapping[str, tuple[str, str, str, Mapping[str, Any]]] = {
+    "random": ("policies.random_policy", "RandomPolicy", "RandomPolicyConfig", {}),
+    "antipodal": ("policies.antipodal", "AntipodalPolicy", "AntipodalConfig", {}),
+    "baseline": (*_DETECTOR, {"weights": "baseline"}),
+    "pcr": (*_DETECTOR, {"weights": "pcr"}),
 }
 
 
@@ -34,7 +38,7 @@ def get_policy(name_or_spec: str, **kwargs: Any) -> Policy:
     """Build a policy.
 
     Args:
-        name_or_spec: a built-in name ("random", "antipodal"), a plugin name from the
+        name_or_spec: a built-in name ("random", "antipodal", "baseline", "pcr"), a plugin name from the
             `graspbench.policies` entry points, or "package.module:attr" where attr is a policy
             class, a factory returning a policy, or a policy instance (then no kwargs).
         kwargs: for built-ins, fields of the policy's config dataclass (or `config=` itself) and
@@ -104,7 +108,7 @@ def _instantiate(target: object, kwargs: dict[str, Any], what: str) -> Policy:
 
 def _build_builtin(name: str, kwargs: dict[str, Any]) -> Policy:
     """Built-ins take their config fields as kwargs: `get_policy("antipodal", friction_coef=0.3)`."""
-    module_name, class_name, config_name = _BUILTINS[name]
+    module_name, class_name, config_name, defaults = _BUILTINS[name]
     module = importlib.import_module(module_name)
     policy_cls, config_cls = getattr(module, class_name), getattr(module, config_name)
     options = dict(kwargs)
@@ -122,7 +126,7 @@ def _build_builtin(name: str, kwargs: dict[str, Any]) -> Policy:
             f"{name!r} has no option(s) {unknown}; options: {', '.join(sorted(fields))}, gripper"
         )
     try:
-        config = config_cls(**options)
+        config = config_cls(**{**defaults, **options})
     except (TypeError, ValueError) as exc:
         raise PolicyError(f"invalid {name!r} options {options}: {exc}") from exc
     return policy_cls(config=config, **extra)

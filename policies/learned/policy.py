@@ -3,7 +3,8 @@
 The detector sees the whole fused cloud, table included (it learned objectness from it), with
 `n_points` drawn from the policy's generator; its decoded grasps go through GraspNet NMS and the
 best `top_k` are returned, widths clipped to the 2F-85's stroke. Weights are a shipped name
-(`policies/learned/weights/<name>.pt`) or a path; the model is loaded once, on first use.
+(`policies/learned/weights/<name>.pt`) or a path; they are loaded when the policy is built, so a
+missing or broken file stops a run before its first trial.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import torch
 
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
-from policies.learned.checkpoint import load_detector
+from policies.learned.checkpoint import WeightsError, load_detector
 from policies.learned.decode import decode, ranked_grasps
 from policies.learned.detector import GraspDetector
 from policies.observation import Observation, observation_cloud
@@ -56,17 +57,25 @@ class DetectorPolicy:
     ) -> None:
         self.config = config or DetectorPolicyConfig()
         self.gripper = gripper
-        self._model: GraspDetector | None = None
-        self.name = self.config.weights if self.config.weights in SHIPPED else Path(self.config.weights).stem
+        weights = self.config.weights
+        self.name = weights if weights in SHIPPED else Path(weights).stem
+        path = weights_path(weights)
+        if weights in SHIPPED and not path.is_file():
+            flag = "--pcr" if weights == "pcr" else "--no-pcr"
+            raise WeightsError(
+                f"the {weights!r} detector weights are not shipped in this install ({path}); train "
+                f"them with `graspbench train detector {flag} --out runs/{weights}` and then "
+                f"`graspbench train ship --out runs/{weights} --name {weights}`, or pass weights=PATH"
+            )
+        device = self.config.device
+        if device == "auto":
+            device = "cuda" if torch.cuda.is_available() else "cpu"
+        if self.config.threads is not None:
+            torch.set_num_threads(self.config.threads)
+        self._model = load_detector(path, device)
 
     def model(self) -> GraspDetector:
-        if self._model is None:
-            device = self.config.device
-            if device == "auto":
-                device = "cuda" if torch.cuda.is_available() else "cpu"
-            if self.config.threads is not None:
-                torch.set_num_threads(self.config.threads)
-            self._model = load_detector(weights_path(self.config.weights), device)
+        """The loaded detector, in eval mode."""
         return self._model
 
     def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:

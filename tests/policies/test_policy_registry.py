@@ -40,7 +40,7 @@ def test_builtins_are_listed_and_built() -> None:
 
 
 def test_unknown_name_lists_the_available_ones() -> None:
-    with pytest.raises(PolicyError, match="available: antipodal, random") as info:
+    with pytest.raises(PolicyError, match="available: antipodal, baseline, pcr, random") as info:
         get_policy("gpd")
     assert isinstance(info.value, ValueError)
 
@@ -72,7 +72,7 @@ def test_entry_point_plugins_are_found_and_cannot_shadow_builtins(monkeypatch: p
     _fake_plugins(
         monkeypatch, mine="policies.random_policy:RandomPolicy", random="policies.antipodal:AntipodalPolicy"
     )
-    assert available_policies() == ("antipodal", "mine", "random")
+    assert available_policies() == ("antipodal", "baseline", "mine", "pcr", "random")
     assert isinstance(get_policy("mine"), RandomPolicy)
     assert isinstance(get_policy("random"), RandomPolicy)  # the built-in wins
 

@@ -15,7 +15,7 @@ BOX_HALF_M = np.array([0.02, 0.03, 0.04])
 STEP_M = 0.004
 
 
-def _box_surface(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+def box_surface(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
     axis = rng.integers(3, size=n)
     sign = rng.choice([-1.0, 1.0], size=n)
     points = rng.uniform(-1, 1, size=(n, 3)) * BOX_HALF_M
@@ -31,7 +31,7 @@ class SyntheticScenes:
     def __init__(self, n_points: int, count: int = 1, labels: int = 24) -> None:
         self.n_points, self.count = n_points, count
         rng = np.random.default_rng(7)
-        self.label_points, _ = _box_surface(rng, labels)
+        self.label_points, _ = box_surface(rng, labels)
         self.label_points[:, 2] += BOX_HALF_M[2]
         shape = (labels, 300, 12, 4)
         self.mu = np.where(rng.random(shape) < 0.3, rng.integers(1, 11, size=shape), 0).astype(np.uint8)
@@ -49,7 +49,7 @@ class SyntheticScenes:
         return f"synthetic-{self.count}"
 
     def sample(self, index: int, rng: np.random.Generator, augment: bool = True) -> SceneSample:
-        box, box_normals = _box_surface(rng, self.n_points // 2)
+        box, box_normals = box_surface(rng, self.n_points // 2)
         box[:, 2] += BOX_HALF_M[2]
         table = np.column_stack([rng.uniform(-0.15, 0.15, size=(self.n_points - len(box), 2)),
                                  np.zeros(self.n_points - len(box))])  # fmt: skip
