@@ -128,14 +128,13 @@ class Trainer:
         """`scenes`: the training set (`harness.datagen.samples.TrainingScenes` of a datagen split,
         drawing `config.detector.n_points` points per sample)."""
         self.config, self.out = config, out
-        torch.set_num_threads(config.threads)
-        torch.use_deterministic_algorithms(True)
         self.scenes = scenes
         self.n_scenes = min(len(self.scenes), config.max_scenes or len(self.scenes))
         self.steps_per_epoch = math.ceil(self.n_scenes / config.batch_size)
         self.total_steps = config.epochs * self.steps_per_epoch
-        torch.manual_seed(config.seed)
-        self.model = GraspDetector(config.detector)
+        with torch.random.fork_rng(devices=[]):  # the seed decides the initial weights, not the caller's RNG
+            torch.manual_seed(config.seed)
+            self.model = GraspDetector(config.detector)
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.max_lr)
         self.schedule = torch.optim.lr_scheduler.OneCycleLR(
             self.optimizer, config.max_lr, total_steps=self.total_steps
@@ -147,7 +146,7 @@ class Trainer:
     def _record_session(self) -> None:
         """Append this (re)start's machine to sessions.jsonl, for the model card."""
         record = {"started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                  "from_step": self.step, "cpu": cpu_name(), "threads": torch.get_num_threads(),
+                  "from_step": self.step, "cpu": cpu_name(), "threads": self.config.threads,
                   "torch": torch.__version__}  # fmt: skip
         with (self.out / SESSIONS).open("a") as fh:
             fh.write(json.dumps(record) + "\n")
@@ -234,7 +233,20 @@ class Trainer:
             writer.writerow(row)
 
     def run(self, on_step: Callable[[StepLog], None] | None = None, stop_after: int | None = None) -> Path:
-        """Train to the end (or `stop_after` more steps); returns the weights path (when finished)."""
+        """Train to the end (or `stop_after` more steps); returns the weights path (when finished).
+
+        Threads and deterministic algorithms are set for the run and restored after it.
+        """
+        threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+        torch.set_num_threads(self.config.threads)
+        torch.use_deterministic_algorithms(True)
+        try:
+            return self._run(on_step, stop_after)
+        finally:
+            torch.set_num_threads(threads)
+            torch.use_deterministic_algorithms(deterministic)
+
+    def _run(self, on_step: Callable[[StepLog], None] | None, stop_after: int | None) -> Path:
         self.model.train()
         last_save = time.monotonic()
         done = 0

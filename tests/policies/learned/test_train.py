@@ -37,7 +37,13 @@ def test_resume_continues_exactly(tmp_path: Path) -> None:
     config = _config(epochs=3, threads=1)
     scenes = SyntheticScenes(TINY.n_points, count=2)
     straight = tmp_path / "straight"
+    threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    rng_state = torch.random.get_rng_state()
     Trainer(config, scenes, straight).run()
+    # The run leaves the process as it found it: threads, deterministic mode and torch's RNG.
+    assert torch.get_num_threads() == threads
+    assert torch.are_deterministic_algorithms_enabled() == deterministic
+    assert torch.equal(torch.random.get_rng_state(), rng_state)
     split = tmp_path / "split"
     Trainer(config, scenes, split).run(stop_after=2)
     assert (split / CHECKPOINT).is_file() and not (split / WEIGHTS).is_file()
