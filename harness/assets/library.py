@@ -23,7 +23,7 @@ from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.load import MESH_SUFFIXES
 from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, build_asset
-from harness.assets.procedural.sets import GENERATOR_VERSION, SET_NAMES, procedural_set
+from harness.assets.procedural.sets import SET_NAMES, procedural_set, source_version
 from harness.errors import AssetError, ConfigError
 
 MANIFEST_VERSION = 1
@@ -58,7 +58,7 @@ def set_entries(set_name: str, cache: AssetCache, seed: int = 0) -> list[SetEntr
         return [
             SetEntry(
                 name=spec.name,
-                source=ProceduralSource(spec, set_name, GENERATOR_VERSION),
+                source=ProceduralSource(spec, set_name, source_version(spec)),
                 options=ObjectOptions(scale=1.0, density_kg_m3=spec.density_kg_m3),
             )
             for spec in procedural_set(set_name, seed)

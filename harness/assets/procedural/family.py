@@ -28,6 +28,8 @@ class Family:
     `_count`, `_seed`) to its inclusive (low, high) range. Parameters in `integer_params` are
     whole numbers stored as floats (counts, noise seeds). `build` turns a full parameter mapping
     into a watertight mesh in metres centred on its bounding-box centre; it is deterministic.
+    `revision` counts changes to what `build` makes of the same parameters: it is part of each
+    object's asset identity, so a cache rebuilds that family's objects and no others.
     """
 
     name: str
@@ -36,6 +38,7 @@ class Family:
     density_range_kg_m3: tuple[float, float]
     build: Callable[[Mapping[str, float]], trimesh.Trimesh]
     integer_params: frozenset[str] = field(default_factory=frozenset)
+    revision: int = 0
 
     @property
     def param_names(self) -> tuple[str, ...]:

@@ -28,6 +28,9 @@ _CORNER_POINTS = 6
 _EDGE_LATITUDES_DEG = (0.0, 20.0, 40.0, 60.0, 80.0)
 #: Icosphere subdivisions for balls and fruit (1280 faces).
 _SPHERE_SUBDIVISIONS = 3
+#: Balls and fruit rest on a flat this fraction of their height up (a real one settles on its contact
+#: patch, where a perfect sphere in MuJoCo, with no rolling resistance, rolls forever).
+_SPHERE_FLAT_FRACTION = 0.05
 #: Below this rim height a can is a plain cylinder with a flat lid (m).
 _CAN_MIN_RIM_M = 0.0005
 
@@ -145,10 +148,14 @@ def build_banana(p: Mapping[str, float]) -> trimesh.Trimesh:
 
 
 def build_sphere(p: Mapping[str, float]) -> trimesh.Trimesh:
-    """Ball or round fruit: an icosphere, optionally squashed into an ellipsoid."""
+    """Ball or round fruit: an icosphere, optionally squashed into an ellipsoid, with a small flat
+    to rest on (vertices below it moved onto it, so the mesh stays closed)."""
     mesh = trimesh.creation.icosphere(subdivisions=_SPHERE_SUBDIVISIONS, radius=p["radius_m"])
     mesh.apply_transform(np.diag([1.0, p["aspect_y_ratio"], p["aspect_z_ratio"], 1.0]))
-    return finish(mesh, "sphere")
+    low, high = mesh.bounds[:, 2]
+    vertices = mesh.vertices.copy()
+    vertices[:, 2] = np.maximum(vertices[:, 2], low + _SPHERE_FLAT_FRACTION * (high - low))
+    return finish(trimesh.Trimesh(vertices, mesh.faces, process=False), "sphere")
 
 
 def build_tool(p: Mapping[str, float]) -> trimesh.Trimesh:
@@ -266,6 +273,7 @@ def household_families() -> tuple[Family, ...]:
             {"radius_m": (0.02, 0.06), "aspect_y_ratio": (0.9, 1.0), "aspect_z_ratio": (0.8, 1.15)},
             (150.0, 1150.0),  # tennis ball (~360), fruit (~850), golf ball (~1150)
             build_sphere,
+            revision=1,  # 1: the resting flat
         ),
         Family(
             "tool",

@@ -37,10 +37,12 @@ __all__ = [
     "get_family",
     "manifest",
     "procedural_set",
+    "source_version",
     "write_manifests",
 ]
 
-#: Bump whenever a builder, a range or the drawing scheme changes what a (set, seed) produces.
+#: Bump whenever a range or the drawing scheme changes what a (set, seed) draws; a builder's change
+#: to one family's geometry bumps that family's `revision` instead (`source_version`).
 GENERATOR_VERSION = "1"
 SET_NAMES = ("train", "similar", "novel", "realworld")
 TRAIN_PER_FAMILY = 12
@@ -232,3 +234,10 @@ def write_manifests(out_dir: Path, seed: int = 0) -> list[Path]:
         path.write_text(json.dumps(manifest(name, seed), indent=2, sort_keys=True) + "\n", encoding="utf-8")
         paths.append(path)
     return paths
+
+
+def source_version(spec: ObjectSpec) -> str:
+    """The generator version in an object's asset identity: GENERATOR_VERSION, then its family's
+    revision where it has one (so objects of unchanged families keep their cached builds)."""
+    revision = get_family(spec.family).revision
+    return GENERATOR_VERSION if revision == 0 else f"{GENERATOR_VERSION}.{revision}"

@@ -173,3 +173,19 @@ def test_bad_parameters_are_rejected() -> None:
     spec = ObjectSpec.create("can_x", "can", {**good, "height_m": 0.5}, 500.0, "train")
     with pytest.raises(ConfigError, match="height_m"):
         spec.build()
+
+
+@pytest.mark.slow
+def test_a_round_ball_rests_on_its_flat(tmp_path) -> None:
+    """MuJoCo has no rolling resistance: train/sphere_001 (aspect ratios 0.97 and 1.06) found no
+    resting pose before the balls had their flat, and dropped out of the set."""
+    from harness.assets.cache import AssetCache  # noqa: PLC0415
+    from harness.assets.config import PipelineConfig  # noqa: PLC0415
+    from harness.assets.library import build_entries, set_entries  # noqa: PLC0415
+
+    cache = AssetCache(tmp_path)
+    entry = next(e for e in set_entries("train", cache) if e.name == "sphere_001")
+    (result,) = build_entries([entry], PipelineConfig(), cache)
+    assert result.asset is not None, result.error
+    down = np.array(result.asset.stable_poses[0].down_object)
+    np.testing.assert_allclose(down, [0.0, 0.0, -1.0], atol=0.02)
