@@ -1,0 +1,1 @@
+"""Contact-Score Joint Optimization (method facts 4): contact maps, ContactNet, ScoreNet, refinement."""

@@ -1,0 +1,86 @@
+"""ContactNet: the contact maps a good grasp near the current pose would make on the object.
+
+The authors' design (method facts 4.1), narrowed so that 300 refinement steps of 25 grasps fit a
+laptop CPU: a PointNet++ encoder of the object points (two set abstractions and two feature
+propagations back to every object point, where the authors use four and 256-d features), a shared
+MLP and max-pool over the gripper's surface points (`gripper_points`, posed by the grasp), and two
+per-point heads on the concatenation that regress D_hat and PD_hat. Both point sets are centred on
+the object points' centroid. The object encoding does not depend on the grasp, so refinement
+computes it once per object (`encode_object`) and only the gripper branch and heads per step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import torch
+from torch import nn
+
+from policies.csjo.pointnet import FeaturePropagation, SetAbstraction
+from policies.learned.layers import PointwiseMLP, pointwise_head
+
+
+@dataclass(frozen=True)
+class ContactNetConfig:
+    """Widths and grouping of ContactNet (radii in metres)."""
+
+    object_points: int = 256
+    sa1_points: int = 128
+    sa1_radius_m: float = 0.04
+    sa1_samples: int = 32
+    sa2_points: int = 32
+    sa2_radius_m: float = 0.1
+    sa2_samples: int = 16
+    feature_dim: int = 64
+    gripper_dim: int = 64
+    head_dim: int = 64
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def centroid(points: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+    """(B, 1, 3) mean of the `valid` (B, N) rows of points (B, N, 3)."""
+    weight = valid.to(points.dtype)[..., None]
+    return (points * weight).sum(1, keepdim=True) / weight.sum(1, keepdim=True).clamp_min(1.0)
+
+
+class ContactNet(nn.Module):
+    """(object points (B, N, 3), valid (B, N), posed gripper points (B, G, 3)) -> (D_hat, PD_hat),
+    each (B, N)."""
+
+    def __init__(self, config: ContactNetConfig | None = None) -> None:
+        super().__init__()
+        self.config = c = config or ContactNetConfig()
+        f = c.feature_dim
+        self.sa1 = SetAbstraction(c.sa1_points, c.sa1_radius_m, c.sa1_samples, (3, f // 2, f // 2, f))
+        self.sa2 = SetAbstraction(c.sa2_points, c.sa2_radius_m, c.sa2_samples, (3 + f, f, f, 2 * f))
+        self.fp2 = FeaturePropagation((2 * f + f, f, f))
+        self.fp1 = FeaturePropagation((f + 3, f, f))
+        self.gripper = PointwiseMLP((3, c.gripper_dim, c.gripper_dim))
+        self.d_head = pointwise_head(f + c.gripper_dim, (c.head_dim, c.head_dim), 1)
+        self.pd_head = pointwise_head(f + c.gripper_dim, (c.head_dim, c.head_dim), 1)
+
+    def encode_object(self, points: torch.Tensor, valid: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(features (B, N, F), centroid (B, 1, 3)) of the object points."""
+        centre = centroid(points, valid)
+        xyz = points - centre
+        xyz1, valid1, f1 = self.sa1(xyz, valid, None)
+        xyz2, valid2, f2 = self.sa2(xyz1, valid1, f1)
+        f1 = self.fp2(xyz1, xyz2, valid2, f2, f1)
+        return self.fp1(xyz, xyz1, valid1, f1, xyz), centre
+
+    def maps(
+        self, features: torch.Tensor, centre: torch.Tensor, gripper: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(D_hat, PD_hat) (B, N) from an object encoding and posed gripper points (B, G, 3)."""
+        grip = self.gripper(gripper - centre).amax(dim=1)  # (B, F_g)
+        joint = torch.cat([features, grip[:, None].expand(-1, features.shape[1], -1)], dim=-1)
+        return self.d_head(joint)[..., 0], self.pd_head(joint)[..., 0]
+
+    def forward(
+        self, points: torch.Tensor, valid: torch.Tensor, gripper: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        features, centre = self.encode_object(points, valid)
+        return self.maps(features, centre, gripper)

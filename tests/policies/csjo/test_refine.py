@@ -1,0 +1,117 @@
+"""C-SJO refinement: the accept rule, skipped and broken grasps, batching, and the centre term."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from test_nets import TINY_CONTACT, TINY_SCORE
+
+from policies.csjo.contactnet import ContactNet
+from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner, angle_from_code
+from policies.csjo.scorenet import ScoreNet
+
+
+def _box_points(n: int = 200) -> torch.Tensor:
+    """Points on the faces of a 6 x 4 x 4 cm box centred at the origin."""
+    rng = np.random.default_rng(0)
+    half = np.array([0.03, 0.02, 0.02])
+    local = rng.uniform(-1, 1, size=(n, 3)) * half
+    axis = rng.integers(0, 3, n)
+    local[np.arange(n), axis] = np.sign(rng.uniform(-1, 1, n)) * half[axis]
+    return torch.from_numpy(local.astype(np.float32))
+
+
+def _grasps(g: int, offset_m: float = 0.0) -> GraspTensors:
+    """Top-down grasps across the box's 4 cm, their centres `offset_m` above its top face."""
+    return GraspTensors(
+        translation=torch.tensor([[0.01 * i, 0.0, 0.02 + offset_m] for i in range(g)]),
+        approach=torch.tensor([[0.0, 0.0, -1.0]] * g),
+        angle=torch.full((g,), 0.4),
+        width=torch.full((g,), 0.05),
+        depth=torch.full((g,), 0.02),
+        score=torch.full((g,), 0.5),
+    )
+
+
+def _refiner(config: CsjoConfig) -> Refiner:
+    torch.manual_seed(0)
+    return Refiner(ContactNet(TINY_CONTACT), ScoreNet(TINY_SCORE), config)
+
+
+def _streams(g: int) -> list[np.random.Generator]:
+    return [np.random.default_rng([7, i]) for i in range(g)]
+
+
+def _on_box(g: int) -> tuple[torch.Tensor, torch.Tensor]:
+    points = _box_points()
+    return points.expand(g, -1, -1).contiguous(), torch.ones(g, len(points), dtype=torch.bool)
+
+
+def test_the_angle_code_starts_at_the_grasps_angle_without_the_authors_tanh_shift() -> None:
+    angle = torch.tensor([0.1, math.pi / 6, 3.0])
+    code = torch.stack([torch.sin(2 * angle), torch.cos(2 * angle)], dim=-1)
+    torch.testing.assert_close(angle_from_code(code), angle)
+
+
+def test_a_grasp_is_replaced_only_when_both_losses_fell() -> None:
+    refiner = _refiner(CsjoConfig(iterations=20, record_path=True))
+    points, valid = _on_box(3)
+    grasps = _grasps(3)
+    out = refiner.refine(grasps, points, valid, _streams(3))
+    better = (out.final < out.initial).all(dim=1)
+    assert torch.equal(out.accepted, better & out.active)
+    kept = ~out.accepted
+    torch.testing.assert_close(out.grasps.translation[kept], grasps.translation[kept])
+    assert out.path is not None and out.path.shape == (3, 21, 8)
+    torch.testing.assert_close(out.path[:, 0, :3], grasps.translation)
+
+
+def test_high_scoring_and_broken_grasps_are_kept_as_they_were() -> None:
+    refiner = _refiner(CsjoConfig(iterations=10))
+    points, valid = _on_box(3)
+    grasps = _grasps(3)
+    grasps.score[0] = 1.5  # above skip_score_above: the authors leave it alone
+    grasps.width[2] = float("nan")
+    out = refiner.refine(grasps, points, valid, _streams(3))
+    assert out.active.tolist() == [False, True, True]
+    assert not out.accepted[0] and not out.accepted[2]
+    torch.testing.assert_close(out.grasps.translation[0], grasps.translation[0])
+    assert torch.isnan(out.grasps.width[2])  # the original, not a refinement of a NaN
+    assert torch.isfinite(out.grasps.translation).all()
+
+
+def test_a_batch_refines_each_grasp_as_it_would_alone() -> None:
+    refiner = _refiner(CsjoConfig(iterations=15))
+    points, valid = _on_box(3)
+    batch = refiner.refine(_grasps(3), points, valid, _streams(3))
+    for i in range(3):
+        single = _grasps(3)
+        one = GraspTensors(*(getattr(single, f)[i : i + 1] for f in GraspTensors.__dataclass_fields__))
+        alone = refiner.refine(one, points[i : i + 1], valid[i : i + 1], _streams(3)[i : i + 1])
+        torch.testing.assert_close(
+            alone.grasps.translation[0], batch.grasps.translation[i], atol=1e-6, rtol=0
+        )
+        torch.testing.assert_close(alone.final[0], batch.final[i], atol=1e-5, rtol=1e-4)
+
+
+def test_the_centre_term_pulls_a_grasp_floating_above_the_object_onto_it() -> None:
+    config = CsjoConfig(iterations=200, contact_term=False, score_term=False, lr_translation=2e-4)
+    refiner = _refiner(config)
+    points, valid = _on_box(1)
+    grasps = _grasps(1, offset_m=0.012)
+    out = refiner.refine(grasps, points, valid, _streams(1))
+    gap = lambda t: float(torch.cdist(t[None], points[0][None])[0].min())  # noqa: E731
+    assert gap(grasps.translation) > 0.01
+    assert out.accepted[0] and gap(out.grasps.translation) < 0.004
+
+
+def test_unknown_ablation_lists_the_valid_ones() -> None:
+    assert CsjoConfig().ablation("no-score").score_term is False
+    assert CsjoConfig().ablation("euclidean").projection_term is False
+    with pytest.raises(ValueError, match="valid: full, no-contact, no-score, euclidean"):
+        CsjoConfig().ablation("w/o everything")
+    with pytest.raises(ValueError, match="one random stream per grasp"):
+        _refiner(CsjoConfig(iterations=1)).refine(_grasps(2), *_on_box(2), _streams(1))
