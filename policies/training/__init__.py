@@ -1,0 +1,1 @@
+"""Training runs shared by every learned model: checkpoints, resume, loss records."""
