@@ -16,6 +16,7 @@ from harness.cli.eval_ap_cmd import EvalAp
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
 from harness.cli.run_cmd import Compare, Report, Run, View
 from harness.cli.train_cmd import TrainDetector, TrainPlot, TrainShip
+from harness.cli.train_csjo_cmd import TrainContactNet, TrainScoreNet
 from harness.errors import GraspbenchError
 
 AssetsCommand = (
@@ -54,6 +55,8 @@ class Labels:
 
 TrainCommand = (
     Annotated[TrainDetector, tyro.conf.subcommand("detector")]
+    | Annotated[TrainContactNet, tyro.conf.subcommand("contactnet")]
+    | Annotated[TrainScoreNet, tyro.conf.subcommand("scorenet")]
     | Annotated[TrainPlot, tyro.conf.subcommand("plot")]
     | Annotated[TrainShip, tyro.conf.subcommand("ship")]
 )

@@ -42,7 +42,7 @@ def load_file(path: Path, what: str) -> dict[str, Any]:
     """A dict saved by `atomic_save`, or WeightsError naming `path`."""
     if not path.is_file():
         raise WeightsError(
-            f"{what} {path} does not exist; train it (`graspbench train detector`) or fix the path"
+            f"{what} {path} does not exist; train it (`graspbench train --help`) or fix the path"
         )
     try:
         value = torch.load(path, map_location="cpu", weights_only=True)
@@ -52,7 +52,7 @@ def load_file(path: Path, what: str) -> dict[str, Any]:
             "or not a graspbench file: retrain or restore it"
         ) from exc
     if not isinstance(value, dict) or value.get("format") != WEIGHTS_FORMAT:
-        raise WeightsError(f"{what} {path} is not a graspbench detector file of format {WEIGHTS_FORMAT}")
+        raise WeightsError(f"{what} {path} is not a graspbench weights file of format {WEIGHTS_FORMAT}")
     return value
 
 
