@@ -7,8 +7,9 @@ An observation is a `Mapping[str, np.ndarray]` built by the harness (`harness.pe
   with OpenCV camera axes (x right, y down, z forward);
 - TABLE_TOP_Z (1,) float32: world z of the table top (the world has z up);
 - optionally CLOUD (N, 3) world points, NORMALS (N, 3) outward unit normals and CLOUD_MASK (N,)
-  valid flags (the cloud is padded to a fixed N), SEGMENTATION (H, W) int32 instance ids
-  (-1: not an object) and RGB (H, W, 3) uint8.
+  valid flags (the cloud is padded to a fixed N), CLOUD_INSTANCE (N,) int32 the simulator's
+  instance of each cloud point (-1: none; only when the policy asks, see `observation_keys`),
+  SEGMENTATION (H, W) int32 instance ids (-1: not an object) and RGB (H, W, 3) uint8.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ TABLE_TOP_Z = "table_top_z"
 CLOUD = "cloud"
 NORMALS = "normals"
 CLOUD_MASK = "cloud_mask"
+CLOUD_INSTANCE = "cloud_instance"
 SEGMENTATION = "segmentation"
 RGB = "rgb"
 

@@ -30,6 +30,7 @@ from gymnasium import spaces
 from harness.errors import ConfigError
 from harness.perception.camera import CameraIntrinsics, CameraPose, add_camera
 from harness.perception.cloud import PointCloud, depth_to_cloud, voxel_downsample
+from harness.perception.cloud_labels import LabelledView, cloud_instances
 from harness.perception.noise import get_noise_model
 from harness.perception.render import DepthCamera, configure_visual, instance_lookup
 from harness.perception.tsdf import TSDFVolume, wrist_sweep_poses
@@ -66,6 +67,8 @@ class ObservationConfig:
         crop_margin_m: the cloud (and the TSDF volume) extends this far beyond the workspace on
             every side, so the table surface under and around the objects is kept.
         segmentation: include per-pixel instance ids of the fixed view.
+        cloud_instances: include the simulator's instance of every cloud point (`cloud_labels`;
+            the ground-truth object masks C-SJO can use), -1 for none and for padding.
         rgb: include the fixed view's colour image.
         near_m, far_m: clip planes; depth beyond far is invalid (0).
     """
@@ -85,6 +88,7 @@ class ObservationConfig:
     max_points: int = 20000
     crop_margin_m: float = 0.02
     segmentation: bool = True
+    cloud_instances: bool = False
     rgb: bool = False
     near_m: float = 0.1
     far_m: float = 3.0
@@ -150,6 +154,8 @@ def observation_space(config: ObservationConfig, max_instances: int) -> spaces.D
         entries[keys.CLOUD] = box(-POSE_BOUND, POSE_BOUND, (n, 3), np.float32)
         entries[keys.NORMALS] = box(-1.0, 1.0, (n, 3), np.float32)
         entries[keys.CLOUD_MASK] = box(0, 1, (n,), np.bool_)
+        if config.cloud_instances:
+            entries[keys.CLOUD_INSTANCE] = box(-1, max(max_instances, 1) - 1, (n,), np.int32)
     return spaces.Dict(entries)
 
 
@@ -204,8 +210,20 @@ class Observer:
         if cfg.rgb:
             obs[keys.RGB] = self.render_rgb(data)
         if cfg.cloud:
-            cloud = self._fused_cloud(data, rng) if cfg.mode == "fused" else self._single_cloud(depth, pose)
+            views: list[LabelledView] = []
+            if cfg.mode == "fused":
+                cloud = self._fused_cloud(data, rng, views if cfg.cloud_instances else None)
+            else:
+                cloud = self._single_cloud(depth, pose)
+                if cfg.cloud_instances:
+                    seg = obs.get(keys.SEGMENTATION)
+                    if seg is None:
+                        seg = self._camera.render_instances(data, OBSERVATION_CAMERA, self._lookup)
+                    views.append(LabelledView(pose, depth, seg))
             obs[keys.CLOUD], obs[keys.NORMALS], obs[keys.CLOUD_MASK] = self._fixed_size(cloud, rng)
+            if cfg.cloud_instances:
+                instance = cloud_instances(obs[keys.CLOUD], views, self.intrinsics)
+                obs[keys.CLOUD_INSTANCE] = np.where(obs[keys.CLOUD_MASK], instance, -1).astype(np.int32)
         return obs
 
     def render_rgb(self, data: mujoco.MjData) -> np.ndarray:
@@ -222,12 +240,19 @@ class Observer:
         cloud = depth_to_cloud(depth, self.intrinsics, pose).crop(self._crop_lo, self._crop_hi)
         return voxel_downsample(cloud, self.config.cloud_voxel_m)
 
-    def _fused_cloud(self, data: mujoco.MjData, rng: np.random.Generator) -> PointCloud:
+    def _fused_cloud(
+        self, data: mujoco.MjData, rng: np.random.Generator, views: list[LabelledView] | None = None
+    ) -> PointCloud:
+        """The TSDF surface of the sweep views; with `views`, each view's depth and segmentation
+        are appended to it (rendering them draws nothing from `rng`)."""
         assert self._sweep is not None
         volume = TSDFVolume(self._crop_lo, self._crop_hi - self._crop_lo, self.config.tsdf_voxel_m)
         for pose in self._sweep_poses:
             depth = self._noisy_depth(self._sweep, data, pose, rng)
             volume.integrate(depth, self.intrinsics, pose)
+            if views is not None:
+                seg = self._sweep.render_instances(data, OBSERVATION_CAMERA, self._lookup, pose)
+                views.append(LabelledView(pose, depth, seg))
         return voxel_downsample(volume.extract_cloud(), self.config.cloud_voxel_m)
 
     def _fixed_size(self, cloud: PointCloud, rng: np.random.Generator) -> tuple[np.ndarray, ...]:

@@ -163,3 +163,26 @@ def test_same_generator_same_observation_and_noise_is_drawn_from_it(gl: None) ->
         assert np.array_equal(a[key], b[key]), key
     assert not np.array_equal(a["depth"], c["depth"])
     assert observer.model.camera(OBSERVATION_CAMERA).id >= 0
+
+
+@pytest.mark.parametrize("mode", ["single", "fused"])
+def test_cloud_instances_label_the_box_and_change_nothing_else(gl: None, mode: str) -> None:
+    plain = ObservationConfig(mode=mode, intrinsics=SMALL, noise="realsense", n_views=3, max_points=4000)  # type: ignore[arg-type]
+    labelled = ObservationConfig(**{**plain.__dict__, "cloud_instances": True})
+    observer, data = _observer(plain)
+    with observer:
+        a = observer.observe(data, np.random.default_rng(1))
+    observer, data = _observer(labelled)
+    with observer:
+        b = observer.observe(data, np.random.default_rng(1))
+    assert observation_space(labelled, 1).contains(b)
+    for key in a:  # the labels draw nothing from the generator
+        assert np.array_equal(a[key], b[key]), key
+    cloud, instance = b["cloud"][b["cloud_mask"]], b["cloud_instance"][b["cloud_mask"]]
+    assert np.all(b["cloud_instance"][~b["cloud_mask"]] == -1)
+    half = np.array(BOX_M) / 2 + SURFACE_TOL_M
+    on_box = np.all(np.abs(cloud - [0.0, 0.0, BOX_M[2] / 2]) < half, axis=1) & (cloud[:, 2] > 0.01)
+    assert on_box.sum() > 20
+    assert (instance[on_box] == 0).mean() > 0.9  # the box's points are the box's
+    assert np.all(instance[cloud[:, 2] < -0.005] == -1)  # nothing under the table top is an object
+    assert (instance[~on_box & (np.linalg.norm(cloud[:, :2], axis=1) > 0.1)] == -1).all()
