@@ -64,6 +64,12 @@ class Policy(Protocol):
         ...
 
 
+def observation_keys(policy: Policy) -> tuple[str, ...]:
+    """The observation keys a policy asks for beyond the default ones (its optional
+    `observation_keys` attribute; e.g. the GT mask's `cloud_instance`)."""
+    return tuple(getattr(policy, "observation_keys", ()))
+
+
 def reset_policy(policy: Policy) -> None:
     """Call `policy.reset()` if the policy defines one (reset is optional in the contract)."""
     reset = getattr(policy, "reset", None)

@@ -19,13 +19,28 @@ from policies.base import Policy, PolicyError
 
 ENTRY_POINT_GROUP = "graspbench.policies"
 _DETECTOR = ("policies.learned.policy", "DetectorPolicy", "DetectorPolicyConfig")
-# Built-in name -> (module, policy class, config class, default options); resolved lazily. The two
-# learned ones are the same detector with the shipped weights of that name.
+_CSJO = ("policies.csjo.policy", "CsjoPolicy", "CsjoPolicyConfig")
+# The paper's Table 2 variants of pcr+csjo, by name.
+_CSJO_VARIANTS: Mapping[str, Mapping[str, Any]] = {
+    "no-contact": {"ablation": "no-contact"},
+    "no-score": {"ablation": "no-score"},
+    "euclidean": {"ablation": "euclidean"},
+    "predicted-mask": {"mask": "predicted"},
+}
+# Built-in name -> (module, policy class, config class, default options); resolved lazily. The
+# learned ones are the same detector with the shipped weights of that name, refined by C-SJO for
+# the `+csjo` names.
 _BUILTINS: Mapping[str, tuple[str, str, str, Mapping[str, Any]]] = {
     "random": ("policies.random_policy", "RandomPolicy", "RandomPolicyConfig", {}),
     "antipodal": ("policies.antipodal", "AntipodalPolicy", "AntipodalConfig", {}),
     "baseline": (*_DETECTOR, {"weights": "baseline"}),
     "pcr": (*_DETECTOR, {"weights": "pcr"}),
+    "baseline+csjo": (*_CSJO, {"detector": "baseline"}),
+    "pcr+csjo": (*_CSJO, {"detector": "pcr"}),
+    **{
+        f"pcr+csjo-{name}": (*_CSJO, {"detector": "pcr", **options})
+        for name, options in _CSJO_VARIANTS.items()
+    },
 }
 
 

@@ -32,6 +32,7 @@ class PreflightReport:
     gl_backend: str
     robot: str
     policies: tuple[str, ...]
+    observation_keys: tuple[str, ...] = ()
 
 
 def check_gl() -> str:
@@ -70,19 +71,23 @@ def check_robot(robot: str) -> None:
         raise PreflightError(f"the {robot} robot model does not compile: {exc}") from None
 
 
-def check_policies(policies: Sequence[str]) -> None:
-    """Construct each policy once (a bad name, a missing weights file, a constructor that raises)."""
+def check_policies(policies: Sequence[str]) -> tuple[str, ...]:
+    """Construct each policy once (a bad name, a missing weights file, a constructor that raises);
+    returns the observation keys they ask for beyond the default ones."""
+    from policies.base import observation_keys  # noqa: PLC0415
     from policies.registry import get_policy  # noqa: PLC0415
 
+    keys: set[str] = set()
     for name in policies:
         try:
-            get_policy(name)
+            keys.update(observation_keys(get_policy(name)))
         except GraspbenchError:
             raise
         except Exception as exc:  # any failure to construct stops the run with its message
             raise PreflightError(
                 f"policy {name!r} cannot be constructed: {type(exc).__name__}: {exc}"
             ) from None
+    return tuple(sorted(keys))
 
 
 def preflight(robot: str, policies: Sequence[str]) -> PreflightReport:
@@ -93,5 +98,5 @@ def preflight(robot: str, policies: Sequence[str]) -> PreflightReport:
     """
     backend = check_gl()
     check_robot(robot)
-    check_policies(policies)
-    return PreflightReport(backend, robot, tuple(policies))
+    keys = check_policies(policies)
+    return PreflightReport(backend, robot, tuple(policies), keys)

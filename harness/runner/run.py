@@ -30,6 +30,7 @@ from harness.runner.preflight import preflight
 from harness.runner.scene_job import RETRY_ON_RESUME, JobRunner, JobSettings, worker_died_record
 from harness.store import TrialRecord, TrialStore
 from harness.versions import outcome_versions
+from policies.observation import CLOUD_INSTANCE
 from policies.registry import get_policy
 
 STORE_FILE = "trials.sqlite"
@@ -154,7 +155,10 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
     """
     configure_gl()  # exported before the workers start, so they inherit the choice
     check_protocol(config.protocol)
-    preflight(config.env.robot, config.policies)
+    report = preflight(config.env.robot, config.policies)
+    if CLOUD_INSTANCE in report.observation_keys and not config.env.observation.cloud_instances:
+        observation = replace(config.env.observation, cloud_instances=True)  # a policy's GT masks
+        config = replace(config, env=replace(config.env, observation=observation))
     env = config.env
     assets = load_assets(env, config.max_objects)
     if config.max_objects is not None:

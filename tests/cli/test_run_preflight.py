@@ -40,7 +40,7 @@ def test_no_robot_model_and_no_network_is_one_line_naming_menagerie_root(tmp_pat
 @pytest.mark.parametrize(
     ("args", "named"),
     [
-        (["--policies", "antipodal", "nope"], "available: antipodal, baseline, pcr, random"),
+        (["--policies", "antipodal", "nope"], "available: antipodal, baseline, baseline+csjo, pcr, pcr+csjo"),
         (["--policies", "no.such.module:Policy"], "cannot import 'no.such.module'"),
         (["--protocol", "nope"], "available: paper, isolated"),
         (["--set", "nope"], "available: train, similar, novel, realworld"),

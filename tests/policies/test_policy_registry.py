@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from importlib import metadata
@@ -14,6 +15,9 @@ from policies.base import Observation, Policy, PolicyError, reset_policy
 from policies.grasp import Grasp
 from policies.random_policy import RandomPolicy, RandomPolicyConfig
 from policies.registry import ENTRY_POINT_GROUP, available_policies, get_policy
+
+BUILT_INS = ("antipodal", "baseline", "baseline+csjo", "pcr", "pcr+csjo", "pcr+csjo-euclidean",
+             "pcr+csjo-no-contact", "pcr+csjo-no-score", "pcr+csjo-predicted-mask", "random")  # fmt: skip
 
 
 def _fake_plugins(monkeypatch: pytest.MonkeyPatch, **targets: str) -> None:
@@ -40,7 +44,7 @@ def test_builtins_are_listed_and_built() -> None:
 
 
 def test_unknown_name_lists_the_available_ones() -> None:
-    with pytest.raises(PolicyError, match="available: antipodal, baseline, pcr, random") as info:
+    with pytest.raises(PolicyError, match=re.escape(f"available: {', '.join(BUILT_INS)}")) as info:
         get_policy("gpd")
     assert isinstance(info.value, ValueError)
 
@@ -72,7 +76,7 @@ def test_entry_point_plugins_are_found_and_cannot_shadow_builtins(monkeypatch: p
     _fake_plugins(
         monkeypatch, mine="policies.random_policy:RandomPolicy", random="policies.antipodal:AntipodalPolicy"
     )
-    assert available_policies() == ("antipodal", "baseline", "mine", "pcr", "random")
+    assert available_policies() == tuple(sorted((*BUILT_INS, "mine")))
     assert isinstance(get_policy("mine"), RandomPolicy)
     assert isinstance(get_policy("random"), RandomPolicy)  # the built-in wins
 

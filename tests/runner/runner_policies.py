@@ -67,3 +67,15 @@ class Nothing:
 
     def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
         return []
+
+
+class NeedsMasks(TopDown):
+    """Asks for the GT masks and plans only when they came: a run must add `cloud_instance`."""
+
+    name = "needs_masks"
+    observation_keys = ("cloud_instance",)
+
+    def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        if "cloud_instance" not in observation:
+            raise RuntimeError("no cloud_instance in the observation")
+        return super().plan(observation, rng)

@@ -75,6 +75,13 @@ def test_broken_policies_are_recorded_not_fatal(tmp_path: Path) -> None:
     assert "not a Grasp" in garbage[0].outcome.detail
 
 
+def test_a_policy_that_asks_for_gt_masks_gets_them(tmp_path: Path) -> None:
+    run(run_config(tmp_path / "masks", 1, ("runner_policies:NeedsMasks",), objects=1, in_process=True))
+    with TrialStore(tmp_path / "masks" / STORE_FILE) as s:
+        records = s.records("runner_policies:NeedsMasks")
+    assert len(records) == 3 and not any(r.outcome.cause.value == "policy_error" for r in records)
+
+
 def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
     config = replace(
         run_config(tmp_path / "rec", 1, objects=1, in_process=True), record=True, recording_layout="run"

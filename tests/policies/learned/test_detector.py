@@ -5,23 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from tiny_models import TINY_DETECTOR  # pyright: ignore[reportMissingImports]
 
 from policies.learned.config import DetectorConfig
 from policies.learned.decode import decode, ranked_grasps
 from policies.learned.detector import GraspDetector
 
-TINY = DetectorConfig(
-    n_points=1024,
-    voxel_m=0.03,
-    grid_shape=(16, 16, 8),
-    unet_channels=(8, 16),
-    point_channels=(8, 16),
-    feature_dim=16,
-    n_seeds=32,
-    fps_pool=256,
-    crop_samples=8,
-    crop_mlp=(8, 16),
-)
+TINY = TINY_DETECTOR
 
 
 def _cloud(batch: int = 2, seed: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
