@@ -101,22 +101,36 @@ class TrainPlot:
 
 @dataclass(frozen=True)
 class TrainShip:
-    """Ship a finished run: its detector.pt as policies/learned/weights/NAME.pt, a model card NAME.md
-    written from the run's records, and the loss curve NAME_losses.png."""
+    """Ship a finished run: its weights as policies/learned/weights/NAME.pt (a detector run) or
+    policies/csjo/weights/NAME.pt (a contactnet or scorenet run), a model card NAME.md written from
+    the run's records, and the loss curve NAME_losses.png."""
 
     out: Path
     """The finished run folder."""
     name: str
-    """The model's name: `baseline` and `pcr` are the policies graspbench registers."""
+    """The model's name: `baseline` and `pcr` for the detectors the policies load; a C-SJO run
+    ships as its network (`contactnet`, `scorenet`)."""
     dest: Path | None = None
-    """Where to write (default: the installed package's policies/learned/weights)."""
+    """Where to write (default: the installed package's weights folder for the run's model)."""
 
     def run(self) -> int:
+        import json  # noqa: PLC0415
         from importlib import resources  # noqa: PLC0415
 
-        from policies.learned.card import ship  # noqa: PLC0415 (torch stays out of the CLI import)
+        from harness.errors import ConfigError  # noqa: PLC0415
 
-        dest = self.dest or Path(str(resources.files("policies.learned") / "weights"))
-        weights, card = ship(self.out, self.name, dest)
+        record = self.out / "train_config.json"
+        if not record.is_file():
+            raise ConfigError(f"{record} does not exist: is {self.out} a `graspbench train` run folder?")
+        if "net" in json.loads(record.read_text())["train"]:
+            from policies.csjo.card import ship_net  # noqa: PLC0415 (torch stays out of the CLI import)
+
+            dest = self.dest or Path(str(resources.files("policies.csjo") / "weights"))
+            weights, card = ship_net(self.out, self.name, dest)
+        else:
+            from policies.learned.card import ship  # noqa: PLC0415
+
+            dest = self.dest or Path(str(resources.files("policies.learned") / "weights"))
+            weights, card = ship(self.out, self.name, dest)
         print(f"weights: {weights}\nmodel card: {card}")
         return 0

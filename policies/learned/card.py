@@ -27,7 +27,7 @@ MAX_WEIGHTS_BYTES = 20 * 1024**2
 _SKIP = {"global_step", "epoch", "step", "lr", "seconds"}
 
 
-def _sessions(run: Path) -> str:
+def sessions_text(run: Path) -> str:
     """The machines of a run's (re)starts, from its sessions.jsonl."""
     path = run / SESSIONS
     if not path.is_file():
@@ -41,7 +41,7 @@ def _sessions(run: Path) -> str:
     return "; ".join(seen)
 
 
-def _epoch_means(rows: list[dict[str, str]], epoch: int) -> dict[str, float]:
+def epoch_means(rows: list[dict[str, str]], epoch: int) -> dict[str, float]:
     chosen = [r for r in rows if int(r["epoch"]) == epoch]
     terms = [k for k in rows[0] if k not in _SKIP]
     return {k: statistics.fmean(float(r[k]) for r in chosen) for k in terms}
@@ -58,7 +58,7 @@ def model_card(name: str, run: Path, weights: Path) -> str:
     parameters = sum(p.numel() for p in model.parameters())
     seconds = [float(r["seconds"]) for r in rows]
     last = max(int(r["epoch"]) for r in rows)
-    first_means, last_means = _epoch_means(rows, 0), _epoch_means(rows, last)
+    first_means, last_means = epoch_means(rows, 0), epoch_means(rows, last)
     pcr = train["pcr_config"]
     if train["pcr"]:
         off = [t for t in ("antipodal", "collision", "surface") if not pcr[t]]
@@ -93,7 +93,7 @@ def model_card(name: str, run: Path, weights: Path) -> str:
         f"| seed | {train['seed']} |",
         f"| step time | {sum(seconds) / 3600:.2f} h summed (data loading included; start-up and "
         f"checkpoints not), median {statistics.median(seconds):.2f} s/step |",
-        f"| trained on | {_sessions(run)} |",
+        f"| trained on | {sessions_text(run)} |",
         f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.1f} MB file) |",
         "",
         f"Mean loss terms over the first and the last epoch (curve: `{name}_losses.png`):",
@@ -117,6 +117,15 @@ def model_card(name: str, run: Path, weights: Path) -> str:
     return "\n".join(lines)
 
 
+def check_size(source: Path) -> None:
+    """WeightsError if `source` is over the size a repository should carry."""
+    size = source.stat().st_size
+    if size > MAX_WEIGHTS_BYTES:
+        limit = MAX_WEIGHTS_BYTES / 1024**2
+        raise WeightsError(f"{source} is {size / 1024**2:.1f} MB, over the {limit:g} MB a repository "
+                           "should carry; shrink the network or host the file")  # fmt: skip
+
+
 def ship(run: Path, name: str, dest: Path) -> tuple[Path, Path]:
     """Copy run/detector.pt to dest/<name>.pt with its card and loss curve; (weights, card)."""
     source = run / WEIGHTS
@@ -125,11 +134,7 @@ def ship(run: Path, name: str, dest: Path) -> tuple[Path, Path]:
             f"{source} does not exist: the run in {run} has not finished; resume it with "
             f"`graspbench train detector --out {run} --resume` (same options)"
         )
-    size = source.stat().st_size
-    if size > MAX_WEIGHTS_BYTES:
-        limit = MAX_WEIGHTS_BYTES / 1024**2
-        raise WeightsError(f"{source} is {size / 1024**2:.1f} MB, over the {limit:g} MB a repository "
-                           "should carry; shrink the network or host the file")  # fmt: skip
+    check_size(source)
     dest.mkdir(parents=True, exist_ok=True)
     card_text = model_card(name, run, source)
     weights, card = dest / f"{name}.pt", dest / f"{name}.md"

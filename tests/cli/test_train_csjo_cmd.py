@@ -26,4 +26,11 @@ def test_a_short_run_writes_loadable_weights_and_its_records(
     assert record["train"]["net"] == net and len(record["data_sha256"]) == 64
     assert (out / "losses.png").is_file() and (out / "sessions.jsonl").is_file()
     assert main([*args, "--resume"]) == 0  # a finished run resumes to nothing more
+    shipped = tmp_path / "shipped"
+    assert main(["train", "ship", "--out", str(out), "--name", net, "--dest", str(shipped)]) == 0
+    card = (shipped / f"{net}.md").read_text()
+    assert record["data_sha256"] in card and f"graspbench train {net}" in card
+    load_net(net, shipped / f"{net}.pt")  # type: ignore[arg-type]
+    assert (shipped / f"{net}_losses.png").is_file()
+    assert main(["train", "ship", "--out", str(out), "--name", "baseline", "--dest", str(shipped)]) == 2
     assert main([*args[:-2], "--threads", "1", "--epochs", "2", "--resume"]) == 2

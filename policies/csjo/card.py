@@ -1,0 +1,100 @@
+"""Shipping ContactNet and ScoreNet: the weights file, its loss curve and a model card from the run.
+
+`graspbench train ship` on a `train contactnet|scorenet` run copies its `<net>.pt` to
+`policies/csjo/weights/<net>.pt` (where `pcr+csjo` loads it) with `<net>.md` and
+`<net>_losses.png`; every number on the card comes from the run's own records, as the detector's.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import statistics
+from pathlib import Path
+
+from policies.csjo.weights import NETS, NetName, load_net
+from policies.learned.card import check_size, epoch_means, sessions_text
+from policies.learned.checkpoint import WeightsError, load_file
+from policies.learned.plot import plot_losses
+from policies.training.run import LOSSES_CSV
+
+_WHAT: dict[str, str] = {
+    "contactnet": "ContactNet: the contact maps D and PD of a good grasp near the posed gripper "
+    "(trained on perturbed good label grasps against the unperturbed grasp's analytic maps)",
+    "scorenet": "ScoreNet: ln(1 / mu) of a grasp from the object points around the posed gripper "
+    "(trained on good and bad label grasps, Smooth L1)",
+}
+
+
+def net_card(net: NetName, run: Path, weights: Path) -> str:
+    """The markdown card of `net`'s weights trained in run folder `run`."""
+    meta = load_file(weights, f"{net} weights")
+    train = meta["train"]
+    rows = list(csv.DictReader((run / LOSSES_CSV).open()))
+    if not rows:
+        raise WeightsError(f"{run / LOSSES_CSV} is empty: {run} is not a finished training run")
+    parameters = sum(p.numel() for p in load_net(net, weights).parameters())
+    seconds = [float(r["seconds"]) for r in rows]
+    last = max(int(r["epoch"]) for r in rows)
+    first, final = epoch_means(rows, 0), epoch_means(rows, last)
+    return "\n".join([
+        f"# Model card: `{net}`",
+        "",
+        f"C-SJO's {_WHAT[net]}; docs/csjo.md.",
+        "",
+        "## Reproduce",
+        "",
+        "```bash",
+        "graspbench datagen --split train",
+        f"graspbench train {net} --epochs {train['epochs']} --grasps-per-crop {train['grasps_per_crop']} "
+        f"--seed {train['seed']} --out runs/{net}",
+        f"graspbench train ship --out runs/{net} --name {net}",
+        "```",
+        "",
+        "## Training",
+        "",
+        "| what | value |",
+        "|---|---|",
+        f"| data | object crops of the `train` datagen split, sha256 `{meta['data_sha256']}` |",
+        f"| schedule | {train['epochs']} epochs, {len(rows)} steps of {train['batch_size']} crops x "
+        f"{train['grasps_per_crop']} grasps, Adam with OneCycleLR to {train['max_lr']} |",
+        f"| seed | {train['seed']} |",
+        f"| step time | {sum(seconds) / 3600:.2f} h summed, median {statistics.median(seconds):.2f} s/step |",
+        f"| trained on | {sessions_text(run)} |",
+        f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.2f} MB file) |",
+        "",
+        f"Mean loss terms over the first and the last epoch (curve: `{net}_losses.png`):",
+        "",
+        f"| term | epoch 0 | epoch {last} |",
+        "|---|---|---|",
+        *(f"| {k} | {first[k]:.4f} | {final[k]:.4f} |" for k in first),
+        "",
+        "## Config",
+        "",
+        "```json",
+        json.dumps(meta["config"], indent=1),
+        "```",
+        "",
+    ])  # fmt: skip
+
+
+def ship_net(run: Path, net: str, dest: Path) -> tuple[Path, Path]:
+    """Copy run/<net>.pt to dest/<net>.pt with its card and loss curve; (weights, card)."""
+    if net not in NETS:
+        raise WeightsError(f"a C-SJO run ships as its network's name ({', '.join(NETS)}), not {net!r}")
+    name: NetName = "contactnet" if net == "contactnet" else "scorenet"
+    source = run / f"{name}.pt"
+    if not source.is_file():
+        raise WeightsError(
+            f"{source} does not exist: the run in {run} has not finished; resume it with "
+            f"`graspbench train {name} --out {run} --resume` (same options)"
+        )
+    check_size(source)
+    dest.mkdir(parents=True, exist_ok=True)
+    text = net_card(name, run, source)
+    weights, card = dest / f"{name}.pt", dest / f"{name}.md"
+    shutil.copyfile(source, weights)
+    plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
+    card.write_text(text)
+    return weights, card
