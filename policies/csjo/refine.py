@@ -139,11 +139,13 @@ class Refiner:
         gripper: GripperSpec = ROBOTIQ_2F85,
     ) -> None:
         self.contactnet, self.scorenet = contactnet.eval(), scorenet.eval()
+        for parameter in [*contactnet.parameters(), *scorenet.parameters()]:
+            parameter.requires_grad_(False)  # gradients go to the grasps only, not to the weights
         self.config, self.gripper = config or CsjoConfig(), gripper
 
     def _losses(
         self, params: dict[str, torch.Tensor], depth: torch.Tensor, points: torch.Tensor,
-        valid: torch.Tensor, encoding: tuple[torch.Tensor, torch.Tensor],
+        valid: torch.Tensor, encoding: tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor],
         streams: Sequence[np.random.Generator],
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
         """(J, contact loss, score loss), each (G,), at the current parameters."""
@@ -157,7 +159,7 @@ class Refiner:
         d, pd = contact_maps(points, left, right, c.form)
         with torch.no_grad():
             posed = pose_points(canonical_t, t, rotation)
-            d_hat, pd_hat = self.contactnet.maps(*encoding, posed)
+            d_hat, pd_hat = self.contactnet.maps_projected(encoding[0], encoding[1], posed)
         l_d = contact_map_loss(d_hat, d, valid, c.form)
         l_pd = contact_map_loss(pd_hat, pd, valid, c.form)
         contact = l_d + (c.alpha * l_pd if c.projection_term else 0.0)
@@ -187,7 +189,8 @@ class Refiner:
             raise ValueError(f"need one random stream per grasp: {len(streams)} for {len(grasps.score)}")
         c = self.config
         with torch.no_grad():
-            encoding = self.contactnet.encode_object(points, valid)
+            features, centre = self.contactnet.encode_object(points, valid)
+            encoding = (self.contactnet.project_object(features), centre)
         angle = grasps.angle
         params = {
             "translation": grasps.translation.detach().clone(),

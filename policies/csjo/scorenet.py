@@ -28,9 +28,11 @@ LOCAL_SCALE_M = 0.05
 
 @dataclass(frozen=True)
 class ScoreNetConfig:
-    """Widths of ScoreNet."""
+    """Widths of ScoreNet; it scores the `local_points` object points nearest the grasp point
+    (of the `object_points` a crop has), the ones a grasp touches or collides with."""
 
     object_points: int = 256
+    local_points: int = 128
     point_dims: tuple[int, ...] = (32, 64, 128)
     gripper_dims: tuple[int, ...] = (32, 64)
     head_dim: int = 128
@@ -63,6 +65,12 @@ class ScoreNet(nn.Module):
         depth: torch.Tensor,
         gripper: torch.Tensor,
     ) -> torch.Tensor:
+        k = min(self.config.local_points, points.shape[1])
+        with torch.no_grad():
+            gap = (points - translation[:, None, :]).square().sum(-1).masked_fill(~valid, torch.inf)
+            nearest = torch.topk(gap, k, dim=1, largest=False).indices  # (B, k)
+        points = torch.gather(points, 1, nearest[..., None].expand(-1, -1, 3))
+        valid = torch.gather(valid, 1, nearest)
         local = (points - translation[:, None, :]) @ rotation / LOCAL_SCALE_M
         n = points.shape[1]
         opening = torch.stack([width, depth], dim=-1)[:, None, :].expand(-1, n, -1) / LOCAL_SCALE_M

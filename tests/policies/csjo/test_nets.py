@@ -10,7 +10,7 @@ from policies.learned.rotation import approach_angle_to_matrix
 
 TINY_CONTACT = ContactNetConfig(sa1_points=16, sa1_samples=8, sa2_points=4, sa2_samples=4, feature_dim=8,
                                 gripper_dim=8, head_dim=8)  # fmt: skip
-TINY_SCORE = ScoreNetConfig(point_dims=(8, 16), gripper_dims=(8,), head_dim=8)
+TINY_SCORE = ScoreNetConfig(local_points=20, point_dims=(8, 16), gripper_dims=(8,), head_dim=8)
 
 
 def _object(b: int, n: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -78,3 +78,19 @@ def test_scorenet_gradient_reaches_translation_rotation_and_width() -> None:
     net(points, valid, t, rotation, width, depth, torch.rand(2, 64, 3) * 0.1).sum().backward()
     for value in (t, rotation, width):
         assert value.grad is not None and value.grad.abs().sum() > 0
+
+
+def test_contactnet_projected_heads_match_the_plain_ones_in_eval() -> None:
+    torch.manual_seed(0)
+    net = ContactNet(TINY_CONTACT)
+    points, valid = _object(2, 40)
+    gripper = torch.rand(2, 64, 3) * 0.1
+    net.train()
+    net(points, valid, gripper)  # running statistics away from their initial values
+    net.eval()
+    with torch.no_grad():
+        features, centre = net.encode_object(points, valid)
+        plain = net.maps(features, centre, gripper)
+        fast = net.maps_projected(net.project_object(features), centre, gripper)
+    torch.testing.assert_close(fast[0], plain[0], atol=1e-5, rtol=1e-4)
+    torch.testing.assert_close(fast[1], plain[1], atol=1e-5, rtol=1e-4)
