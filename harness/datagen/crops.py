@@ -43,7 +43,9 @@ class ObjectCrops:
             with np.load(path) as npz:
                 counts = np.bincount(npz["instance"].astype(np.int64) + 1)
                 for k in range(len(counts) - 1):
-                    if counts[k + 1] >= MIN_CROP_POINTS and int(npz[f"valid_count_{k}"]) > 0:
+                    valid = int(npz[f"valid_count_{k}"])
+                    blocked = int(np.unpackbits(npz[f"blocked_{k}"], count=valid).sum()) if valid else 0
+                    if counts[k + 1] >= MIN_CROP_POINTS and valid > blocked:  # a good grasp is left
                         self.index.append((i, k))
 
     def __len__(self) -> int:
