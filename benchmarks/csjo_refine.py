@@ -1,0 +1,102 @@
+"""Measure C-SJO refinement: 300 Adam steps of every grasp of a scene, and where the time goes.
+
+The scene is the target's: 25 grasps (5 objects x 5), each on 256 surface points of its object,
+five boxes of 6 x 4 x 4 cm in a row. The networks' weights do not change the cost (the accept rule
+aside, every step is the same work), so untrained ContactNet and ScoreNet with a fixed seed are
+timed. For each thread count: a warm-up, then `--repeats` timed
+refinements, and one profiled refinement whose top functions say where the time goes.
+
+Run:  python -m benchmarks.csjo_refine [--repeats 3] [--threads 1 2] [--conditions TEXT]
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import pstats
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from benchmarks.machine import machine_info
+from policies.csjo.contactnet import ContactNet
+from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner
+from policies.csjo.scorenet import ScoreNet
+
+RESULTS = Path(__file__).parent / "results" / "csjo_refine.json"
+GRASPS, POINTS = 25, 256
+
+
+def _scene(seed: int) -> tuple[GraspTensors, torch.Tensor]:
+    """25 top-down grasps on five 6 x 4 x 4 cm boxes' surface points."""
+    rng = np.random.default_rng(seed)
+    half = np.array([0.03, 0.02, 0.02])
+    local = rng.uniform(-1, 1, (GRASPS, POINTS, 3)) * half
+    axis = rng.integers(0, 3, (GRASPS, POINTS))
+    np.put_along_axis(
+        local, axis[..., None], (np.sign(rng.uniform(-1, 1, (GRASPS, POINTS))) * half[axis])[..., None], -1
+    )
+    offsets = np.repeat(np.arange(5) * 0.1, 5)[:, None] * np.array([1.0, 0.0, 0.0])
+    points = torch.from_numpy((local + offsets[:, None]).astype(np.float32))
+    t = offsets + np.column_stack([rng.uniform(-0.02, 0.02, GRASPS), np.zeros(GRASPS), np.full(GRASPS, 0.02)])
+    grasps = GraspTensors(
+        translation=torch.from_numpy(t.astype(np.float32)),
+        approach=torch.tensor([[0.0, 0.0, -1.0]]).repeat(GRASPS, 1),
+        angle=torch.from_numpy(rng.uniform(0, np.pi, GRASPS).astype(np.float32)),
+        width=torch.full((GRASPS,), 0.05),
+        depth=torch.full((GRASPS,), 0.02),
+        score=torch.full((GRASPS,), 0.5),
+    )
+    return grasps, points
+
+
+def _refine(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> float:
+    valid = torch.ones(points.shape[:2], dtype=torch.bool)
+    streams = [np.random.default_rng([0, g]) for g in range(GRASPS)]
+    start = time.perf_counter()
+    refiner.refine(grasps, points, valid, streams)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--threads", type=int, nargs="*", default=[1, 2])
+    parser.add_argument("--conditions", default="nothing else running", help="what shared the machine")
+    args = parser.parse_args()
+    torch.manual_seed(0)
+    refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
+    grasps, points = _scene(0)
+    rows = {}
+    for threads in args.threads:
+        torch.set_num_threads(threads)
+        _refine(refiner, grasps, points)
+        times = [_refine(refiner, grasps, points) for _ in range(args.repeats)]
+        profiler = cProfile.Profile()
+        profiler.enable()
+        _refine(refiner, grasps, points)
+        profiler.disable()
+        text = io.StringIO()
+        pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(8)
+        median = statistics.median(times)
+        rows[str(threads)] = {
+            "median_s": round(median, 3),
+            "all_s": [round(t, 3) for t in times],
+            "within_2s": median < 2.0,
+            "profile": text.getvalue().splitlines()[-14:],
+        }
+        print(threads, "threads:", rows[str(threads)]["median_s"], "s", flush=True)
+    result = {"machine": machine_info(("torch", "numpy")), "conditions": args.conditions, "grasps": GRASPS,
+              "points": POINTS, "iterations": refiner.config.iterations, "threads": rows}  # fmt: skip
+    RESULTS.write_text(json.dumps(result, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
