@@ -26,10 +26,10 @@ def test_core_imports_no_torch_and_no_rerun() -> None:
     assert done.stdout.strip() == ""
 
 
-def test_policies_import_neither_harness_nor_torch_outside_the_learned_subpackage() -> None:
+def test_policies_import_neither_harness_nor_torch_outside_the_learned_subpackages() -> None:
     """Every module of `policies` imports no `harness` module (data flows one way); only the learned
-    subpackage (`policies.learned`, built on torch) may import torch, and none may pull in the
-    simulator."""
+    subpackages (`policies.learned`, `policies.csjo`, `policies.training`, built on torch) may
+    import torch, and none may pull in the simulator."""
     code = (
         "import importlib, pkgutil, sys, policies\n"
         "names = sorted(m.name for m in pkgutil.walk_packages(policies.__path__, 'policies.'))\n"
@@ -38,7 +38,7 @@ def test_policies_import_neither_harness_nor_torch_outside_the_learned_subpackag
         "    before = set(sys.modules)\n"
         "    importlib.import_module(name)\n"
         "    new = set(sys.modules) - before\n"
-        "    learned = name.startswith('policies.learned')\n"
+        "    learned = name.startswith(('policies.learned', 'policies.csjo', 'policies.training'))\n"
         "    banned = [m for m in new if m.startswith('harness.sim') or m == 'mujoco'\n"
         "              or (not learned and (m == 'torch' or m.split('.')[0] == 'harness'))]\n"
         "    if banned:\n"
