@@ -1,8 +1,9 @@
 """Shipping ContactNet and ScoreNet: the weights file, its loss curve and a model card from the run.
 
 `graspbench train ship` on a `train contactnet|scorenet` run copies its `<net>.pt` to
-`policies/csjo/weights/<net>.pt` (where `pcr+csjo` loads it) with `<net>.md` and
-`<net>_losses.png`; every number on the card comes from the run's own records, as the detector's.
+`policies/csjo/weights/<net>.pt` (where `pcr+csjo` loads it) with `<net>.md`, `<net>_losses.png`
+and `<net>_reference.npz` (its outputs on a fixed input, `policies.csjo.reference`); every
+number on the card comes from the run's own records, as the detector's.
 """
 
 from __future__ import annotations
@@ -13,10 +14,14 @@ import shutil
 import statistics
 from pathlib import Path
 
+from policies.csjo.contactnet import ContactNet
+from policies.csjo.reference import net_reference
+from policies.csjo.scorenet import ScoreNet
 from policies.csjo.weights import NETS, NetName, load_net
 from policies.learned.card import check_size, epoch_means, sessions_text
 from policies.learned.checkpoint import WeightsError, load_file
 from policies.learned.plot import plot_losses
+from policies.learned.reference import save_reference
 from policies.training.run import LOSSES_CSV
 
 _WHAT: dict[str, str] = {
@@ -96,5 +101,8 @@ def ship_net(run: Path, net: str, dest: Path) -> tuple[Path, Path]:
     weights, card = dest / f"{name}.pt", dest / f"{name}.md"
     shutil.copyfile(source, weights)
     plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
+    model = load_net(name, weights)
+    assert isinstance(model, ContactNet | ScoreNet)
+    save_reference(net_reference(model), dest / f"{name}_reference.npz")
     card.write_text(text)
     return weights, card

@@ -1,7 +1,8 @@
 """Shipping trained weights: the weights file, its loss curve and a model card written from the run.
 
 `graspbench train ship` copies a finished run's detector.pt to `policies/learned/weights/<name>.pt`
-and writes `<name>.md` and `<name>_losses.png` beside it. Every number on the card comes from the
+and writes `<name>.md`, `<name>_losses.png` and `<name>_reference.npz` (its outputs on a fixed
+input, `policies.learned.reference`) beside it. Every number on the card comes from the
 run's own records (train_config.json, losses.csv, the weights file's metadata); evaluation results
 are linked, not copied, since they live in benchmarks/results/ with the commands that made them.
 """
@@ -19,6 +20,7 @@ import torch
 
 from policies.learned.checkpoint import WeightsError, load_detector, load_file
 from policies.learned.plot import plot_losses
+from policies.learned.reference import detector_reference, save_reference
 from policies.learned.train import LOSSES_CSV, SESSIONS, WEIGHTS, cpu_name
 
 # The repository keeps weights small enough to commit (the design card's limit).
@@ -140,5 +142,6 @@ def ship(run: Path, name: str, dest: Path) -> tuple[Path, Path]:
     weights, card = dest / f"{name}.pt", dest / f"{name}.md"
     shutil.copyfile(source, weights)
     plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
+    save_reference(detector_reference(load_detector(weights)), dest / f"{name}_reference.npz")
     card.write_text(card_text)
     return weights, card

@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from synthetic import SyntheticScenes
 from test_detector import TINY
 
 from policies.learned import card
 from policies.learned.checkpoint import WeightsError, load_detector
+from policies.learned.reference import detector_reference, load_reference
 from policies.learned.train import SESSIONS, TrainConfig, Trainer
 
 
@@ -24,6 +26,9 @@ def test_ship_copies_the_weights_and_writes_a_card_from_the_run(tmp_path: Path) 
     weights, text_path = card.ship(run, "tiny", dest)
     assert load_detector(weights).config == TINY
     assert (dest / "tiny_losses.png").is_file()
+    stored = load_reference(dest / "tiny_reference.npz")  # what the weights compute, for later replay
+    again = detector_reference(load_detector(weights))
+    assert stored.keys() == again.keys() and all(np.array_equal(stored[k], again[k]) for k in stored)
     text = text_path.read_text()
     assert "L_grasp + 0.1 x L_PCR" in text and "4 steps of batch 1" in text
     assert trainer.scenes.digest() in text
