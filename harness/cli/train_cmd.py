@@ -6,13 +6,39 @@ torch is imported only when the command runs, so `import harness.cli` stays ligh
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal, Protocol
 
 from harness.datagen.split import default_split_dir
 
 Term = Literal["antipodal", "collision", "surface"]
+
+
+class _Trainer(Protocol):
+    @property
+    def step(self) -> int: ...
+
+    @property
+    def total_steps(self) -> int: ...
+
+    def run(self, on_step: Callable[[Any], None] | None = None) -> Path: ...
+
+
+def run_with_report(trainer: _Trainer, out: Path, every: int) -> int:
+    """Train to the end, printing a line every `every` steps, then where the weights and losses are."""
+    start = time.perf_counter()
+
+    def report(log: Any) -> None:
+        if trainer.step % every == 0 or trainer.step == trainer.total_steps:
+            print(f"step {trainer.step}/{trainer.total_steps} (epoch {log.epoch}): loss "
+                  f"{log.terms['total']:.4f}, {log.seconds:.2f} s/step, "
+                  f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
+
+    weights = trainer.run(on_step=report)
+    print(f"weights: {weights}\nlosses: {out / 'losses.csv'} and {out / 'losses.png'}")
+    return 0
 
 
 @dataclass(frozen=True)
@@ -49,7 +75,7 @@ class TrainDetector:
     def run(self) -> int:
         from harness.datagen.samples import TrainingScenes  # noqa: PLC0415 (torch stays out of the CLI import)
         from policies.learned.pcr import PcrConfig  # noqa: PLC0415
-        from policies.learned.train import StepLog, TrainConfig, Trainer  # noqa: PLC0415
+        from policies.learned.train import TrainConfig, Trainer  # noqa: PLC0415
 
         base = PcrConfig.paper_text() if self.thresholds == "paper-text" else PcrConfig()
         pcr = PcrConfig(base.collision_m, base.surface_m, "antipodal" not in self.ablate,
@@ -60,17 +86,7 @@ class TrainDetector:
         data = self.data or default_split_dir("train", 0)
         out = self.out or Path("runs") / ("pcr" if self.pcr else "baseline")
         trainer = Trainer(config, TrainingScenes(data, config.detector.n_points), out, resume=self.resume)
-        start = time.perf_counter()
-
-        def report(log: StepLog) -> None:
-            if trainer.step % 10 == 0 or trainer.step == trainer.total_steps:
-                print(f"step {trainer.step}/{trainer.total_steps} (epoch {log.epoch}): loss "
-                      f"{log.terms['total']:.4f}, {log.seconds:.2f} s/step, "
-                      f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
-
-        weights = trainer.run(on_step=report)
-        print(f"weights: {weights}\nlosses: {out / 'losses.csv'} and {out / 'losses.png'}")
-        return 0
+        return run_with_report(trainer, out, every=10)
 
 
 @dataclass(frozen=True)

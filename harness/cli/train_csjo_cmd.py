@@ -5,11 +5,11 @@ torch is imported only when the command runs, so `import harness.cli` stays ligh
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar, Literal
 
+from harness.cli.train_cmd import run_with_report
 from harness.datagen.split import default_split_dir
 
 
@@ -39,7 +39,6 @@ class _TrainNet:
     def run(self) -> int:
         from harness.datagen.crops import ObjectCrops  # noqa: PLC0415 (torch stays out of the CLI import)
         from policies.csjo.train import CsjoTrainConfig, CsjoTrainer  # noqa: PLC0415
-        from policies.training.run import StepLog  # noqa: PLC0415
 
         config = CsjoTrainConfig(net=self.net, epochs=self.epochs, seed=self.seed, threads=self.threads,
                                  checkpoint_every_s=60.0 * self.checkpoint_minutes,
@@ -50,18 +49,8 @@ class _TrainNet:
         crops = ObjectCrops(self.data or default_split_dir("train", 0), points, self.grasps_per_crop)
         out = self.out or Path("runs") / self.net
         trainer = CsjoTrainer(config, crops, out, resume=self.resume)
-        start = time.perf_counter()
         print(f"{len(crops)} object crops; {trainer.total_steps} steps", flush=True)
-
-        def report(log: StepLog) -> None:
-            if trainer.step % 20 == 0 or trainer.step == trainer.total_steps:
-                print(f"step {trainer.step}/{trainer.total_steps} (epoch {log.epoch}): loss "
-                      f"{log.terms['total']:.4f}, {log.seconds:.2f} s/step, "
-                      f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
-
-        weights = trainer.run(on_step=report)
-        print(f"weights: {weights}\nlosses: {out / 'losses.csv'} and {out / 'losses.png'}")
-        return 0
+        return run_with_report(trainer, out, every=20)
 
 
 @dataclass(frozen=True)

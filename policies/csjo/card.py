@@ -10,18 +10,17 @@ from __future__ import annotations
 
 import csv
 import json
-import shutil
 import statistics
 from pathlib import Path
+
+import numpy as np
 
 from policies.csjo.contactnet import ContactNet
 from policies.csjo.reference import net_reference
 from policies.csjo.scorenet import ScoreNet
 from policies.csjo.weights import NETS, NetName, load_net
-from policies.learned.card import check_size, epoch_means, sessions_text
+from policies.learned.card import epoch_means, sessions_text, ship_files, unfinished
 from policies.learned.checkpoint import WeightsError, load_file
-from policies.learned.plot import plot_losses
-from policies.learned.reference import save_reference
 from policies.training.run import LOSSES_CSV
 
 _WHAT: dict[str, str] = {
@@ -91,18 +90,12 @@ def ship_net(run: Path, net: str, dest: Path) -> tuple[Path, Path]:
     name: NetName = "contactnet" if net == "contactnet" else "scorenet"
     source = run / f"{name}.pt"
     if not source.is_file():
-        raise WeightsError(
-            f"{source} does not exist: the run in {run} has not finished; resume it with "
-            f"`graspbench train {name} --out {run} --resume` (same options)"
-        )
-    check_size(source)
-    dest.mkdir(parents=True, exist_ok=True)
+        raise unfinished(source, run, name)
     text = net_card(name, run, source)
-    weights, card = dest / f"{name}.pt", dest / f"{name}.md"
-    shutil.copyfile(source, weights)
-    plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
-    model = load_net(name, weights)
+    return ship_files(run, source, name, dest, text, lambda path: _reference(name, path))
+
+
+def _reference(net: NetName, path: Path) -> dict[str, np.ndarray]:
+    model = load_net(net, path)
     assert isinstance(model, ContactNet | ScoreNet)
-    save_reference(net_reference(model), dest / f"{name}_reference.npz")
-    card.write_text(text)
-    return weights, card
+    return net_reference(model)

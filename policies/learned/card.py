@@ -13,6 +13,7 @@ import csv
 import json
 import shutil
 import statistics
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -128,20 +129,37 @@ def check_size(source: Path) -> None:
                            "should carry; shrink the network or host the file")  # fmt: skip
 
 
+def ship_files(
+    run: Path,
+    source: Path,
+    name: str,
+    dest: Path,
+    card_text: str,
+    reference: Callable[[Path], dict[str, Any]],
+) -> tuple[Path, Path]:
+    """Copy a finished run's weights `source` to dest/<name>.pt with its card, loss curve and
+    reference prediction (`reference(weights path)`); (weights, card)."""
+    check_size(source)
+    dest.mkdir(parents=True, exist_ok=True)
+    weights, card = dest / f"{name}.pt", dest / f"{name}.md"
+    shutil.copyfile(source, weights)
+    plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
+    save_reference(reference(weights), dest / f"{name}_reference.npz")
+    card.write_text(card_text)
+    return weights, card
+
+
+def unfinished(source: Path, run: Path, command: str) -> WeightsError:
+    return WeightsError(
+        f"{source} does not exist: the run in {run} has not finished; resume it with "
+        f"`graspbench train {command} --out {run} --resume` (same options)"
+    )
+
+
 def ship(run: Path, name: str, dest: Path) -> tuple[Path, Path]:
     """Copy run/detector.pt to dest/<name>.pt with its card and loss curve; (weights, card)."""
     source = run / WEIGHTS
     if not source.is_file():
-        raise WeightsError(
-            f"{source} does not exist: the run in {run} has not finished; resume it with "
-            f"`graspbench train detector --out {run} --resume` (same options)"
-        )
-    check_size(source)
-    dest.mkdir(parents=True, exist_ok=True)
-    card_text = model_card(name, run, source)
-    weights, card = dest / f"{name}.pt", dest / f"{name}.md"
-    shutil.copyfile(source, weights)
-    plot_losses(run / LOSSES_CSV, dest / f"{name}_losses.png")
-    save_reference(detector_reference(load_detector(weights)), dest / f"{name}_reference.npz")
-    card.write_text(card_text)
-    return weights, card
+        raise unfinished(source, run, "detector")
+    text = model_card(name, run, source)
+    return ship_files(run, source, name, dest, text, lambda path: detector_reference(load_detector(path)))
