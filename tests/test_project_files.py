@@ -33,3 +33,8 @@ def test_citation_names_the_tool_the_paper_and_the_datasets() -> None:
 
 def test_both_packages_say_they_are_typed() -> None:
     assert (ROOT / "harness" / "py.typed").is_file() and (ROOT / "policies" / "py.typed").is_file()
+
+
+def test_the_changelog_has_the_packages_version() -> None:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert f"## {project['version']}" in (ROOT / "CHANGELOG.md").read_text()
