@@ -79,19 +79,17 @@ class ContactNet(nn.Module):
         joint = torch.cat([features, grip[:, None].expand(-1, features.shape[1], -1)], dim=-1)
         return self.d_head(joint)[..., 0], self.pd_head(joint)[..., 0]
 
-    def project_object(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Each head's first layer applied to the object part of its input, BatchNorm folded in
-        (eval mode): (B, N, H) per head. A step of refinement then adds only the gripper's part."""
-        return _object_part(self.d_head, features), _object_part(self.pd_head, features)
+    def project_object(self, features: torch.Tensor) -> tuple[ProjectedHead, ProjectedHead]:
+        """Both heads folded for eval (BatchNorm into each Linear) with their first layer applied to
+        the object part of the input: a step of refinement then adds only the gripper's part."""
+        return _project(self.d_head, features), _project(self.pd_head, features)
 
     def maps_projected(
-        self, projected: tuple[torch.Tensor, torch.Tensor], centre: torch.Tensor, gripper: torch.Tensor
+        self, projected: tuple[ProjectedHead, ProjectedHead], centre: torch.Tensor, gripper: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """`maps` in eval mode from `project_object`'s output: the same values, a layer fewer per point."""
         grip = self.gripper(gripper - centre).amax(dim=1)  # (B, F_g)
-        d = _finish_head(self.d_head, projected[0], grip)
-        pd = _finish_head(self.pd_head, projected[1], grip)
-        return d, pd
+        return projected[0].finish(grip), projected[1].finish(grip)
 
     def forward(
         self, points: torch.Tensor, valid: torch.Tensor, gripper: torch.Tensor
@@ -100,30 +98,36 @@ class ContactNet(nn.Module):
         return self.maps(features, centre, gripper)
 
 
-def _first_layer(head: nn.Sequential) -> tuple[torch.Tensor, torch.Tensor]:
-    """The head's first Linear with its BatchNorm folded in (eval): weight (H, C), bias (H,)."""
-    mlp = head[0]
-    assert isinstance(mlp, PointwiseMLP)
-    linear, norm = mlp.layers()[0]
+@dataclass(frozen=True)
+class ProjectedHead:
+    """A head folded for eval: `object_part` (B, N, H) its first layer on the object features (bias
+    included), `gripper_weight` (H, F_g) that layer's gripper columns, `layers` the folded
+    (weight, bias) of the hidden layers after it, `out` the output Linear."""
+
+    object_part: torch.Tensor
+    gripper_weight: torch.Tensor
+    layers: tuple[tuple[torch.Tensor, torch.Tensor], ...]
+    out: nn.Module
+
+    def finish(self, grip: torch.Tensor) -> torch.Tensor:
+        """(B, N) head outputs for gripper features (B, F_g)."""
+        x = (self.object_part + (grip @ self.gripper_weight.T)[:, None]).relu()
+        for weight, bias in self.layers:
+            x = (x @ weight.T + bias).relu()
+        return self.out(x)[..., 0]
+
+
+def _folded(linear: nn.Linear, norm: nn.BatchNorm1d) -> tuple[torch.Tensor, torch.Tensor]:
+    """A Linear with its eval BatchNorm folded in: weight (H, C), bias (H,)."""
     assert norm.running_var is not None and norm.running_mean is not None
     scale = norm.weight * torch.rsqrt(norm.running_var + norm.eps)
     return linear.weight * scale[:, None], norm.bias - norm.running_mean * scale
 
 
-def _object_part(head: nn.Sequential, features: torch.Tensor) -> torch.Tensor:
-    weight, bias = _first_layer(head)
-    return features @ weight[:, : features.shape[-1]].T + bias
-
-
-def _finish_head(head: nn.Sequential, projected: torch.Tensor, grip: torch.Tensor) -> torch.Tensor:
-    """The rest of a head: add the gripper's part of layer 1, ReLU, the remaining layers."""
-    weight, _ = _first_layer(head)
-    gripper_part = weight[:, weight.shape[1] - grip.shape[-1] :]
-    x = (projected + (grip @ gripper_part.T)[:, None]).relu()
+def _project(head: nn.Sequential, features: torch.Tensor) -> ProjectedHead:
     mlp, out = head[0], head[1]
     assert isinstance(mlp, PointwiseMLP)
-    for linear, norm in mlp.layers()[1:]:
-        assert norm.running_var is not None and norm.running_mean is not None
-        scale = norm.weight * torch.rsqrt(norm.running_var + norm.eps)
-        x = (x @ (linear.weight * scale[:, None]).T + (norm.bias - norm.running_mean * scale)).relu()
-    return out(x)[..., 0]
+    (first, *rest) = [_folded(linear, norm) for linear, norm in mlp.layers()]
+    weight, bias = first
+    f = features.shape[-1]
+    return ProjectedHead(features @ weight[:, :f].T + bias, weight[:, f:], tuple(rest), out)

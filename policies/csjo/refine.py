@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from policies.csjo.contact_map import ContactMapForm, contact_map_loss, contact_maps
-from policies.csjo.contactnet import ContactNet
+from policies.csjo.contactnet import ContactNet, ProjectedHead
 from policies.csjo.gripper_points import GRIPPER_POINTS, gripper_points, pose_points, surface_draws
 from policies.csjo.scorenet import ScoreNet
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
@@ -145,7 +145,7 @@ class Refiner:
 
     def _losses(
         self, params: dict[str, torch.Tensor], depth: torch.Tensor, points: torch.Tensor,
-        valid: torch.Tensor, encoding: tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor],
+        valid: torch.Tensor, encoding: tuple[tuple[ProjectedHead, ProjectedHead], torch.Tensor],
         streams: Sequence[np.random.Generator],
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
         """(J, contact loss, score loss), each (G,), at the current parameters."""
