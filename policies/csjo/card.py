@@ -8,9 +8,7 @@ number on the card comes from the run's own records, as the detector's.
 
 from __future__ import annotations
 
-import csv
 import json
-import statistics
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +17,8 @@ from policies.csjo.contactnet import ContactNet
 from policies.csjo.reference import net_reference
 from policies.csjo.scorenet import ScoreNet
 from policies.csjo.weights import NETS, NetName, load_net
-from policies.learned.card import epoch_means, sessions_text, ship_files, unfinished
+from policies.learned.card import loss_rows, loss_section, run_rows, ship_files, unfinished
 from policies.learned.checkpoint import WeightsError, load_file
-from policies.training.run import LOSSES_CSV
 
 _WHAT: dict[str, str] = {
     "contactnet": "ContactNet: the contact maps D and PD of a good grasp near the posed gripper "
@@ -35,13 +32,8 @@ def net_card(net: NetName, run: Path, weights: Path) -> str:
     """The markdown card of `net`'s weights trained in run folder `run`."""
     meta = load_file(weights, f"{net} weights")
     train = meta["train"]
-    rows = list(csv.DictReader((run / LOSSES_CSV).open()))
-    if not rows:
-        raise WeightsError(f"{run / LOSSES_CSV} is empty: {run} is not a finished training run")
+    rows = loss_rows(run)
     parameters = sum(p.numel() for p in load_net(net, weights).parameters())
-    seconds = [float(r["seconds"]) for r in rows]
-    last = max(int(r["epoch"]) for r in rows)
-    first, final = epoch_means(rows, 0), epoch_means(rows, last)
     return "\n".join([
         f"# Model card: `{net}`",
         "",
@@ -64,15 +56,9 @@ def net_card(net: NetName, run: Path, weights: Path) -> str:
         f"| schedule | {train['epochs']} epochs, {len(rows)} steps of {train['batch_size']} crops x "
         f"{train['grasps_per_crop']} grasps, Adam with OneCycleLR to {train['max_lr']} |",
         f"| seed | {train['seed']} |",
-        f"| step time | {sum(seconds) / 3600:.2f} h summed, median {statistics.median(seconds):.2f} s/step |",
-        f"| trained on | {sessions_text(run)} |",
-        f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.2f} MB file) |",
+        *run_rows(run, rows, parameters, weights),
         "",
-        f"Mean loss terms over the first and the last epoch (curve: `{net}_losses.png`):",
-        "",
-        f"| term | epoch 0 | epoch {last} |",
-        "|---|---|---|",
-        *(f"| {k} | {first[k]:.4f} | {final[k]:.4f} |" for k in first),
+        *loss_section(rows, f"{net}_losses.png"),
         "",
         "## Config",
         "",

@@ -50,18 +50,44 @@ def epoch_means(rows: list[dict[str, str]], epoch: int) -> dict[str, float]:
     return {k: statistics.fmean(float(r[k]) for r in chosen) for k in terms}
 
 
+def loss_rows(run: Path) -> list[dict[str, str]]:
+    """The rows of a finished run's losses.csv; WeightsError if it has none."""
+    rows = list(csv.DictReader((run / LOSSES_CSV).open()))
+    if not rows:
+        raise WeightsError(f"{run / LOSSES_CSV} is empty: {run} is not a finished training run")
+    return rows
+
+
+def run_rows(run: Path, rows: list[dict[str, str]], parameters: int, weights: Path) -> list[str]:
+    """The training table's rows every card shares: step time, machines, parameters."""
+    seconds = [float(r["seconds"]) for r in rows]
+    return [
+        f"| step time | {sum(seconds) / 3600:.2f} h summed (data loading included; start-up and "
+        f"checkpoints not), median {statistics.median(seconds):.2f} s/step |",
+        f"| trained on | {sessions_text(run)} |",
+        f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.2f} MB file) |",
+    ]
+
+
+def loss_section(rows: list[dict[str, str]], curve: str) -> list[str]:
+    """Mean loss terms over the first and the last epoch, as markdown lines."""
+    last = max(int(r["epoch"]) for r in rows)
+    first, final = epoch_means(rows, 0), epoch_means(rows, last)
+    return [
+        f"Mean loss terms over the first and the last epoch (curve: `{curve}`):",
+        "",
+        f"| term | epoch 0 | epoch {last} |",
+        "|---|---|---|",
+        *(f"| {k} | {first[k]:.4f} | {final[k]:.4f} |" for k in first),
+    ]
+
+
 def model_card(name: str, run: Path, weights: Path) -> str:
     """The markdown card of the weights `weights` trained in run folder `run`."""
     meta = load_file(weights, "detector weights")
     train: dict[str, Any] = meta["train"]
-    rows = list(csv.DictReader((run / LOSSES_CSV).open()))
-    if not rows:
-        raise WeightsError(f"{run / LOSSES_CSV} is empty: {run} is not a finished training run")
-    model = load_detector(weights)
-    parameters = sum(p.numel() for p in model.parameters())
-    seconds = [float(r["seconds"]) for r in rows]
-    last = max(int(r["epoch"]) for r in rows)
-    first_means, last_means = epoch_means(rows, 0), epoch_means(rows, last)
+    rows = loss_rows(run)
+    parameters = sum(p.numel() for p in load_detector(weights).parameters())
     pcr = train["pcr_config"]
     if train["pcr"]:
         off = [t for t in ("antipodal", "collision", "surface") if not pcr[t]]
@@ -94,16 +120,9 @@ def model_card(name: str, run: Path, weights: Path) -> str:
         f"| schedule | {train['epochs']} epochs, {len(rows)} steps of batch {train['batch_size']}, "
         f"Adam with OneCycleLR to {train['max_lr']}, yaw augmentation {train['augment']} |",
         f"| seed | {train['seed']} |",
-        f"| step time | {sum(seconds) / 3600:.2f} h summed (data loading included; start-up and "
-        f"checkpoints not), median {statistics.median(seconds):.2f} s/step |",
-        f"| trained on | {sessions_text(run)} |",
-        f"| parameters | {parameters:,} ({weights.stat().st_size / 1024**2:.1f} MB file) |",
+        *run_rows(run, rows, parameters, weights),
         "",
-        f"Mean loss terms over the first and the last epoch (curve: `{name}_losses.png`):",
-        "",
-        "| term | epoch 0 | epoch " + str(last) + " |",
-        "|---|---|---|",
-        *(f"| {k} | {first_means[k]:.4f} | {last_means[k]:.4f} |" for k in first_means),
+        *loss_section(rows, f"{name}_losses.png"),
         "",
         "## Detector config",
         "",
