@@ -19,13 +19,12 @@ import numpy as np
 
 from harness.assets.cache import AssetCache
 from harness.datagen.samples import TrainingScenes, scene_mu, yaw
-from harness.labels.object_labels import MU_SCALE
+from harness.labels.object_labels import label_scores
 from harness.scene.spec import SceneSpec
 from policies.csjo.sample import CropSample
 
 # An object seen by fewer cloud points than this is too occluded to learn a contact map on.
 MIN_CROP_POINTS = 64
-U_MAX = 1.0
 
 
 class ObjectCrops:
@@ -79,7 +78,7 @@ class ObjectCrops:
         p, v, a, d = np.unravel_index(flat, labels.mu.shape)
         pose = turn @ placed.transform()
         rotation = pose[:3, :3] @ labels.rotations()[v, a]
-        scores = np.where(mu[flat] > 0, np.log(U_MAX * MU_SCALE / np.maximum(mu[flat], 1)), 0.0)
+        scores = label_scores(mu[flat])
         return CropSample(
             points=(own[rows] @ turn[:3, :3].T + turn[:3, 3]).astype(np.float32),
             translation=(labels.points_m[p] @ pose[:3, :3].T + pose[:3, 3]).astype(np.float32),

@@ -42,6 +42,13 @@ from policies.gripper import ROBOTIQ_2F85, GripperSpec
 MU_GRID = tuple(round(0.1 * k, 1) for k in range(1, 11))
 # Labels store mu as tenths in a uint8 (0 = no valid grasp).
 MU_SCALE = 10
+# GraspNet's u_max: a label's score is ln(U_MAX / mu), so mu = 0.1 scores ln 10 and mu = 1.0 scores 0.
+U_MAX = 1.0
+
+
+def label_scores(mu_tenths: np.ndarray) -> np.ndarray:
+    """ln(U_MAX / mu) of tenths-of-mu labels (any shape), 0 where there is no grasp (label 0)."""
+    return np.where(mu_tenths > 0, np.log(U_MAX * MU_SCALE / np.maximum(mu_tenths, 1)), 0.0)
 
 
 @dataclass(frozen=True)

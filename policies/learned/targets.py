@@ -18,11 +18,10 @@ from dataclasses import dataclass
 
 import torch
 
+from harness.labels.object_labels import MU_SCALE, U_MAX
+
 # The authors' THRESH_BAD: a label scoring below this is not a grasp worth learning.
 THRESH_BAD = 0.1
-# Friction labels are stored in tenths of mu (harness.labels.object_labels.MU_SCALE).
-MU_SCALE = 10.0
-U_MAX = 1.0
 # A seed teaches the view head only when more than this many of its template views are graspable.
 MIN_GRASPABLE_VIEWS = 10
 
@@ -69,7 +68,7 @@ class SeedTargets:
 
 
 def mu_scores(mu: torch.Tensor) -> torch.Tensor:
-    """ln(u_max / mu) of tenths-of-mu labels, 0 where there is no grasp."""
+    """ln(u_max / mu) of tenths-of-mu labels (the torch twin of `label_scores`), 0 where no grasp."""
     mu_f = mu.float()
     return torch.where(mu > 0, torch.log(U_MAX * MU_SCALE / mu_f.clamp(min=1.0)), torch.zeros_like(mu_f))
 
