@@ -11,6 +11,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.axes import Axes
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
 OUT = Path(__file__).parent / "images" / "architecture.png"
@@ -41,7 +42,7 @@ VOCABULARY = (
 )
 
 
-def _box(ax: plt.Axes, label: str, package: str, x: float, y: float, colour: str) -> None:
+def _box(ax: Axes, label: str, package: str, x: float, y: float, colour: str) -> None:
     ax.add_patch(
         FancyBboxPatch(
             (x, y),

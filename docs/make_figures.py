@@ -41,8 +41,8 @@ def render(scene: SceneSpec, assets: dict, eye: tuple, target: tuple) -> np.ndar
     configure_visual(spec, near_m=0.05, far_m=10.0, width=VIEW.width, height=VIEW.height)
     pose = CameraPose.look_at(eye, target)
     add_camera(spec.worldbody, "figure", VIEW, pose)
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    spec.visual.headlight.ambient[:] = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse[:] = [0.5, 0.5, 0.5]
     spec.worldbody.add_light(
         pos=[0.3, -0.5, 2.0], dir=[-0.15, 0.25, -1.0], diffuse=[0.6, 0.6, 0.6], castshadow=True
     )
