@@ -27,6 +27,10 @@ from policies.csjo.sample import CropSample
 MIN_CROP_POINTS = 64
 
 
+_SceneArrays = tuple[np.ndarray, np.ndarray, SceneSpec, dict[int, np.ndarray]]
+"""cloud (N, 3), instance (N,), the scene, per object its packed blocked bits."""
+
+
 class ObjectCrops:
     """Every usable (scene, object) of a datagen split, as `CropSample`s."""
 
@@ -37,6 +41,7 @@ class ObjectCrops:
             )
         self.scenes = TrainingScenes(data, n_points, cache)
         self.n_points, self.grasps = n_points, grasps
+        self._scenes: dict[int, _SceneArrays] = {}
         self.index: list[tuple[int, int]] = []
         for i, path in enumerate(self.scenes.files):
             with np.load(path) as npz:
@@ -54,13 +59,21 @@ class ObjectCrops:
         """The split's digest (`TrainingScenes.digest`)."""
         return self.scenes.digest()
 
+    def _scene(self, scene_index: int) -> _SceneArrays:
+        """A scene's cloud, instances, spec and blocked bits, read once (a split is tens of MB)."""
+        if scene_index not in self._scenes:
+            with np.load(self.scenes.files[scene_index]) as npz:
+                scene = SceneSpec.from_json(json.loads(str(npz["scene_json"])))
+                bits = [key for key in npz.files if key.startswith("blocked_")]
+                blocked = {int(key.removeprefix("blocked_")): npz[key] for key in bits}
+                self._scenes[scene_index] = (npz["cloud_m"], npz["instance"], scene, blocked)
+        return self._scenes[scene_index]
+
     def sample(self, index: int, rng: np.random.Generator, augment: bool = True) -> CropSample:
         """Crop `index`: its points and grasps, the whole scene turned by a random yaw if `augment`."""
         scene_index, k = self.index[index]
-        with np.load(self.scenes.files[scene_index]) as npz:
-            cloud, instance = npz["cloud_m"], npz["instance"]
-            scene = SceneSpec.from_json(json.loads(str(npz["scene_json"])))
-            blocked = npz[f"blocked_{k}"]
+        cloud, instance, scene, blocked_by_object = self._scene(scene_index)
+        blocked = blocked_by_object[k]
         turn = yaw(float(rng.uniform(-np.pi, np.pi))) if augment else np.eye(4)
         own = cloud[instance == k].astype(np.float64)
         rows = rng.choice(len(own), self.n_points, replace=len(own) < self.n_points)

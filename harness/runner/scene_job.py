@@ -27,6 +27,7 @@ from harness.store import TARGET_HULL_INFLATION, TrialRecord
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
+from policies.stages import plan_stages
 
 if TYPE_CHECKING:
     from harness.viz.recording import SceneRecorder
@@ -160,6 +161,8 @@ class JobRunner:
             planned = time.perf_counter()
             if recorder is not None:
                 recorder.start_attempt(attempt, obs, candidates)
+                if problem is None:
+                    recorder.log_stages(plan_stages(self.policy))
                 if grasp is not None:
                     recorder.log_executed(grasp)
             if grasp is None:

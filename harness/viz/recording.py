@@ -20,10 +20,15 @@ from harness.scene.spec import SceneAsset, SceneSpec
 from policies.grasp import Grasp
 from policies.gripper import GripperSpec
 from policies.observation import CLOUD, CLOUD_MASK, DEPTH, EXTRINSICS, INTRINSICS
+from policies.stages import PlanStage
 
 APPLICATION_ID = "graspbench"
 CANDIDATES_SHOWN = 10
 CLOUD_RADIUS_M = 0.0015
+STAGE_COLOUR = (150, 150, 150)
+ACCEPTED_COLOUR = (60, 220, 90)
+REJECTED_COLOUR = (240, 150, 40)
+PATH_COLOUR = (250, 230, 60)
 OBJECT_COLOURS = ((217, 115, 64), (77, 140, 204), (115, 179, 89), (204, 179, 77), (153, 102, 179))
 
 
@@ -126,6 +131,26 @@ class SceneRecorder:
                 strips.extend(wire)
                 colours.extend([score_colour(g.score, min(scores), max(scores))] * len(wire))
         self.rec.log("world/candidates", rr.LineStrips3D(strips, colors=colours, radii=0.0005))
+
+    def log_stages(self, stages: Sequence[PlanStage]) -> None:
+        """Each stage of the plan (`policies.stages`) under world/stages/NAME: its grasps (grey, or
+        green where the stage's change was kept and orange where it was not) and their paths."""
+        for stage in stages:
+            strips: list[np.ndarray] = []
+            colours: list[tuple[int, int, int]] = []
+            for i, grasp in enumerate(stage.grasps):
+                wire = gripper_wireframe(grasp, self.gripper)
+                colour = STAGE_COLOUR
+                if stage.accepted is not None:
+                    colour = ACCEPTED_COLOUR if stage.accepted[i] else REJECTED_COLOUR
+                strips.extend(wire)
+                colours.extend([colour] * len(wire))
+            self.rec.log(f"world/stages/{stage.name}", rr.LineStrips3D(strips, colors=colours, radii=0.0004))
+            if stage.paths_m is not None:
+                self.rec.log(
+                    f"world/stages/{stage.name}/paths",
+                    rr.LineStrips3D(list(stage.paths_m), colors=[PATH_COLOUR], radii=0.0006),
+                )
 
     def log_executed(self, grasp: Grasp) -> None:
         self.rec.log(

@@ -30,9 +30,12 @@ from policies.gripper import ROBOTIQ_2F85, GripperSpec
 from policies.learned.policy import DetectorPolicy, DetectorPolicyConfig
 from policies.learned.rotation import approach_angle_to_matrix
 from policies.observation import CLOUD, CLOUD_INSTANCE, CLOUD_MASK, Observation, table_top_z
+from policies.stages import PlanStage
 
 # A grasp whose centre is farther than this from every masked object point belongs to no object.
 ASSIGN_MAX_M = 0.02
+# Every this many optimisation steps a point of each grasp's path is kept for recordings.
+PATH_STRIDE = 10
 MaskKind = Literal["gt", "predicted"]
 
 
@@ -77,7 +80,7 @@ class CsjoPolicy:
             raise PolicyError(f"unknown C-SJO mask {c.mask!r}; valid: gt, predicted")
         base = CsjoConfig.paper_text() if c.paper_text else CsjoConfig()
         try:
-            csjo = replace(base.ablation(c.ablation), iterations=c.iterations)
+            csjo = replace(base.ablation(c.ablation), iterations=c.iterations, record_path=True)
         except ValueError as exc:
             raise PolicyError(str(exc)) from exc
         self.detector = DetectorPolicy(
@@ -91,6 +94,7 @@ class CsjoPolicy:
         self.object_points = contactnet.config.object_points
         suffix = "" if c.ablation == "full" else f"-{c.ablation}"
         self.name = f"{self.detector.name}+csjo{suffix}{'-predicted-mask' if c.mask == 'predicted' else ''}"
+        self.last_stages: tuple[PlanStage, ...] = ()
 
     @property
     def observation_keys(self) -> tuple[str, ...]:
@@ -129,6 +133,8 @@ class CsjoPolicy:
         return sorted(chosen)
 
     def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        """The refined grasps, best first; `last_stages` keeps them before and after (recordings)."""
+        self.last_stages = ()
         grasps = self.detector.plan(observation, rng)
         points, instance = self._objects(observation)
         points, instance = points[instance >= 0], instance[instance >= 0]
@@ -144,13 +150,24 @@ class CsjoPolicy:
             crops.append(own[rng.choice(len(own), self.object_points, replace=len(own) < self.object_points)])
         object_points = torch.from_numpy(np.stack(crops).astype(np.float32))
         valid = torch.ones(object_points.shape[:2], dtype=torch.bool)
-        refined = self.refiner.refine(_tensors(picked), object_points, valid, rng.spawn(len(picked))).grasps
+        refinement = self.refiner.refine(_tensors(picked), object_points, valid, rng.spawn(len(picked)))
+        refined = refinement.grasps
         out = []
         for i, original in enumerate(picked):
             width = float(np.clip(float(refined.width[i]), 0.0, MAX_GRASP_WIDTH_M))
             approach, t = refined.approach[i].double().numpy(), refined.translation[i].double().numpy()
             angle, depth = float(refined.angle[i]), float(refined.depth[i])
             out.append(Grasp.from_approach(approach, angle, t, width, depth, original.score))
+        assert refinement.path is not None  # the refiner records it (record_path)
+        self.last_stages = (
+            PlanStage("detector", tuple(picked)),
+            PlanStage(
+                "refined",
+                tuple(out),
+                tuple(bool(a) for a in refinement.accepted),
+                refinement.path[:, ::PATH_STRIDE, :3].double().numpy(),
+            ),
+        )
         return sorted(out, key=lambda g: -g.score)
 
 

@@ -22,6 +22,7 @@ from policies.learned.checkpoint import WeightsError, save_weights
 from policies.learned.detector import GraspDetector
 from policies.learned.rotation import approach_angle_to_matrix
 from policies.registry import get_policy
+from policies.stages import plan_stages
 
 
 @pytest.fixture
@@ -73,6 +74,11 @@ def test_refined_grasps_are_valid_few_per_object_and_repeatable(files: dict[str,
     assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
     again = policy.plan(_observation(), np.random.default_rng(0))
     np.testing.assert_array_equal([g.translation for g in grasps], [g.translation for g in again])
+    detector, refined = plan_stages(policy)  # before and after, for recordings
+    assert (detector.name, refined.name) == ("detector", "refined")
+    assert len(detector.grasps) == len(refined.grasps) == len(grasps) and refined.accepted is not None
+    assert refined.paths_m is not None and refined.paths_m.shape == (len(grasps), 1, 3)  # 5 steps, stride 10
+    np.testing.assert_allclose(refined.paths_m[:, 0], [g.translation for g in detector.grasps], atol=1e-6)
 
 
 def test_missing_masks_and_weights_are_clear_errors(
