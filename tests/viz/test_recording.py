@@ -27,7 +27,8 @@ def _rrd(*args: str) -> str:
 
 def test_plan_stages_are_logged_before_and_after_with_paths(tmp_path: Path) -> None:
     before = tuple(Grasp(np.array([0.1 * i, 0.0, 0.05]), TOP_DOWN, 0.04, 0.02, 1.0) for i in range(2))
-    after = tuple(Grasp(g.translation + np.array([0.0, 0.005, 0.0]), TOP_DOWN, 0.045, 0.02, 1.0) for g in before)
+    shift = np.array([0.0, 0.005, 0.0])
+    after = tuple(Grasp(g.translation + shift, TOP_DOWN, 0.045, 0.02, 1.0) for g in before)
     paths = np.linspace([g.translation for g in before], [g.translation for g in after], 4, axis=1)
     path = tmp_path / "scene.rrd"
     recorder = SceneRecorder(path, "scene", ROBOTIQ_2F85)
