@@ -25,6 +25,8 @@ class TinyAsset:
     hulls: tuple[Hull, ...]
     physics: PhysicalProperties
     stable_poses: tuple[StablePose, ...]
+    faces: np.ndarray | None = None
+    """Surface triangles (F, 3), as ObjectAsset has them (recordings draw the mesh)."""
 
 
 def tiny_asset(name: str, mesh: trimesh.Trimesh, *, max_poses: int = 3) -> TinyAsset:
@@ -33,4 +35,4 @@ def tiny_asset(name: str, mesh: trimesh.Trimesh, *, max_poses: int = 3) -> TinyA
     hulls: tuple[Hull, ...] = ((vertices, np.asarray(mesh.faces)),)
     physics = mass_properties(mesh, name, density_kg_m3=DENSITY_KG_M3)
     poses = find_stable_poses(mesh, hulls, physics, source=name, max_poses=max_poses)
-    return TinyAsset(name, vertices, hulls, physics, poses)
+    return TinyAsset(name, vertices, hulls, physics, poses, np.asarray(mesh.faces))

@@ -72,6 +72,7 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         self._targets = TargetFinder(self.assets_by_name, ROBOTIQ_2F85)
         self._ik: tuple[ArmConfig, ArmIK] | None = None
         self._step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
+        self._phase_observer: Callable[[str, mujoco.MjData], None] | None = None
         self._scene: SceneSpec | None = None
         self._model: mujoco.MjModel | None = None
         self._data: mujoco.MjData | None = None
@@ -190,15 +191,30 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         """The observation camera in colour, (H, W, 3) uint8, for render_mode "rgb_array"."""
         if self.render_mode is None:
             return None
+        return self.camera_rgb()
+
+    def camera_rgb(self) -> np.ndarray:
+        """The observation camera in colour now, (H, W, 3) uint8, whatever the render mode."""
         if self._observer is None or self._data is None:
             raise ResetNeeded("call reset() before render()")
         return self._observer.render_rgb(self._data)
 
-    def set_step_observer(self, observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None) -> None:
-        """Have every grasp call `observer(model, data)` as it simulates (for recordings)."""
-        self._step_observer = observer
-        if self._executor is not None and hasattr(self._executor, "step_observer"):
-            self._executor.step_observer = observer  # type: ignore[attr-defined]
+    def set_step_observer(
+        self,
+        observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None,
+        phase_observer: Callable[[str, mujoco.MjData], None] | None = None,
+    ) -> None:
+        """Have every grasp call `observer(model, data)` as it simulates and `phase_observer(name,
+        data)` as each of its phases begins (for recordings); None: nothing."""
+        self._step_observer, self._phase_observer = observer, phase_observer
+        if self._executor is not None:
+            self._attach_observers(self._executor)
+
+    def _attach_observers(self, executor: Executor) -> None:
+        if hasattr(executor, "step_observer"):
+            executor.step_observer = self._step_observer  # type: ignore[attr-defined]
+        if hasattr(executor, "phase_observer"):
+            executor.phase_observer = self._phase_observer  # type: ignore[attr-defined]
 
     def sim_state(self) -> tuple[mujoco.MjModel, mujoco.MjData, SceneSpec]:
         """The current compiled scene (read-only use: recordings, debugging)."""
@@ -225,8 +241,7 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         if self._observer is not None:
             self._observer.close()
         self._observer = Observer(model, cfg.observation, {n: self._ids[n] for n in instances}, scene.cell)
-        if self._step_observer is not None and hasattr(executor, "step_observer"):
-            executor.step_observer = self._step_observer  # type: ignore[attr-defined]
+        self._attach_observers(executor)
         self._scene, self._model, self._data, self._executor = scene, model, data, executor
 
     def _arm_ik(self, arm: ArmConfig) -> ArmIK:

@@ -146,7 +146,13 @@ class GraspExecutor(ABC):
         self._robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
         self.step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
         """Called after every `OBSERVER_EVERY_STEPS` physics steps (recordings); None: nothing."""
+        self.phase_observer: Callable[[str, mujoco.MjData], None] | None = None
+        """Called as each phase begins (move, approach, close, lift, hold, shake), for recordings."""
         self._step_count = 0
+
+    def _phase(self, name: str) -> None:
+        if self.phase_observer is not None:
+            self.phase_observer(name, self.data)
 
     @abstractmethod
     def plan(self, grasp: Grasp) -> MotionPlan | str:
@@ -180,13 +186,15 @@ class GraspExecutor(ABC):
                 return GraspOutcome(Cause.UNREACHABLE, target=target, detail=plan, timings_s=timer.timings_s)
             opening = self.opening_ctrl(grasp)
             self.data.ctrl[self._grip_act] = opening
-            collided = self._follow(
-                plan.move, self.config.move_duration_s / len(plan.move), ContactRule.ANY
-            ) or self._follow(
-                plan.approach,
-                self.config.waypoint_spacing_m / self.config.approach_speed_m_s,
-                ContactRule.NOT_OBJECTS,
-            )
+            self._phase("move")
+            collided = self._follow(plan.move, self.config.move_duration_s / len(plan.move), ContactRule.ANY)
+            if not collided:
+                self._phase("approach")
+                collided = self._follow(
+                    plan.approach,
+                    self.config.waypoint_spacing_m / self.config.approach_speed_m_s,
+                    ContactRule.NOT_OBJECTS,
+                )
             shortfall_m = 0.0 if collided else self._settle_approach(grasp)
             timer.lap("approach")
             if collided or shortfall_m > self.config.approach_tolerance_m:
@@ -194,14 +202,17 @@ class GraspExecutor(ABC):
                 return GraspOutcome(
                     Cause.APPROACH_COLLISION, target=target, detail=detail, timings_s=timer.timings_s
                 )
+            self._phase("close")
             self._close(opening)
             held_close = self._held()
             ref = _reference(held_close, target)
             z0, rel0 = self._object_state(ref)
             pose_closed = self._object_pose(ref)
             timer.lap("close")
+            self._phase("lift")
             self._follow(plan.lift, self.config.lift_duration_s / len(plan.lift), ContactRule.NONE)
             pose_lifted = self._object_pose(ref)
+            self._phase("hold")
             self._run(self.config.hold_duration_s)
             held_hold = self._held()
             z1, rel1 = self._object_state(ref)
@@ -222,6 +233,7 @@ class GraspExecutor(ABC):
             held = ref if ref in held_hold else None
             shake_slip_m: float | None = None
             if cause is Cause.SUCCESS and self.config.shake and held is not None:
+                self._phase("shake")
                 self._shake()
                 cause = judge_shake(self._held(), held)
                 shake_slip_m = float(np.linalg.norm(self._object_state(held)[1] - rel0))

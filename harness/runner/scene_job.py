@@ -30,7 +30,10 @@ from policies.gripper import ROBOTIQ_2F85
 from policies.stages import plan_stages
 
 if TYPE_CHECKING:
+    import mujoco
+
     from harness.viz.recording import SceneRecorder
+    from harness.viz.robot_meshes import BodyMesh
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,16 @@ class JobRunner:
         self.assets = {a.name: a for a in assets}
         self._inflated = inflated_hulls(assets)
         self._envs: dict[str, GraspEnv] = {}
+        self._meshes: dict[tuple[str, ...], tuple[BodyMesh, ...]] = {}
+
+    def _robot_meshes(self, model: mujoco.MjModel) -> tuple[BodyMesh, ...]:
+        """The robot's decimated visual meshes for recordings, made once per robot in this worker."""
+        from harness.viz.robot_meshes import body_meshes, robot_bodies  # noqa: PLC0415
+
+        key = tuple(model.body(b).name for b in robot_bodies(model))
+        if key not in self._meshes:
+            self._meshes[key] = tuple(body_meshes(model))
+        return self._meshes[key]
 
     def _env(self, task: SceneTask) -> GraspEnv:
         key = "isolated" if task.kind == "isolated" else f"clutter/{task.max_attempts}"
@@ -134,8 +147,14 @@ class JobRunner:
             )
             from harness.viz.recording import SceneRecorder  # noqa: PLC0415  (rerun only when recording)
 
-            recorder = SceneRecorder(path, f"{self.settings.run_id}/{task.scene_id}", ROBOTIQ_2F85)
-        env.set_step_observer(recorder.on_step if recorder else None)
+            recorder = SceneRecorder(
+                path,
+                f"{self.settings.run_id}/{task.scene_id}",
+                ROBOTIQ_2F85,
+                self._robot_meshes,
+                self.settings.env.execution.pregrasp_distance_m,
+            )
+        env.set_step_observer(recorder.on_step if recorder else None, recorder.on_phase if recorder else None)
         try:
             return self._attempts(task, env, scene, recorder)
         finally:
@@ -160,7 +179,7 @@ class JobRunner:
             grasp, problem, candidates = self._plan(obs, rng)
             planned = time.perf_counter()
             if recorder is not None:
-                recorder.start_attempt(attempt, obs, candidates)
+                recorder.start_attempt(attempt, obs, candidates, env.camera_rgb())
                 if problem is None:
                     recorder.log_stages(plan_stages(self.policy))
                 if grasp is not None:

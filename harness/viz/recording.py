@@ -1,22 +1,30 @@
-"""rerun recordings of trials: the scene, what the camera saw, the candidate and executed grasps,
-the robot's motion and the finger contacts over simulated time, and the outcome.
+"""rerun recordings of trials: the scene as geometry, what the camera saw, the decision and its result.
 
 One `.rrd` file per scene (one job), written by the worker that ran it; `rerun FILE.rrd` (or
-`graspbench view RUN`) opens it. Timelines: `attempt` (sequence) and `sim_time` (seconds).
-Nothing here runs unless a run asks for recordings.
+`graspbench view RUN`) opens it with the layout of `recording_blueprint`. Logged once (static): the
+table, each object's mesh and its collision hulls (behind a toggle), the robot's visual meshes
+(`robot_meshes`). Per attempt: the camera, its depth (and colour) image, the fused cloud, the top
+candidates coloured by score, the plan's stages (`policies.stages`), the executed grasp drawn
+thicker with its pre-grasp pose, and the outcome, whose cause colours the executed grasp. Over
+simulated time: every body's pose, the contacts touching the robot with their normal-force
+arrows, the grasp phases as events, and the held object's path in the gripper's frame (its slip).
+Timelines: `attempt` (sequence) and `sim_time` (seconds). Nothing here runs unless a run records.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import rerun as rr
 
-from harness.execution.outcome import GraspOutcome
+from harness.execution.outcome import Cause, GraspOutcome
+from harness.scene.build import robot_handles
 from harness.scene.spec import SceneAsset, SceneSpec
+from harness.viz.recording_blueprint import TIMELINE, hull_entity, scene_blueprint
+from harness.viz.robot_meshes import BodyMesh, robot_bodies
 from policies.grasp import Grasp
 from policies.gripper import GripperSpec
 from policies.observation import CLOUD, CLOUD_MASK, DEPTH, EXTRINSICS, INTRINSICS
@@ -25,10 +33,15 @@ from policies.stages import PlanStage
 APPLICATION_ID = "graspbench"
 CANDIDATES_SHOWN = 10
 CLOUD_RADIUS_M = 0.0015
+# Contact normal-force arrows: metres of arrow per newton (50 N is 5 cm).
+FORCE_ARROW_M_PER_N = 0.001
 STAGE_COLOUR = (150, 150, 150)
 ACCEPTED_COLOUR = (60, 220, 90)
 REJECTED_COLOUR = (240, 150, 40)
 PATH_COLOUR = (250, 230, 60)
+PREGRASP_COLOUR = (120, 120, 200)
+SUCCESS_COLOUR = (40, 200, 80)
+FAILURE_COLOUR = (230, 50, 50)
 OBJECT_COLOURS = ((217, 115, 64), (77, 140, 204), (115, 179, 89), (204, 179, 77), (153, 102, 179))
 
 
@@ -49,56 +62,109 @@ def score_colour(score: float, low: float, high: float) -> tuple[int, int, int]:
     return int(255 * (1 - t)), int(255 * t), 40
 
 
+def _quaternion(wxyz: np.ndarray) -> rr.Quaternion:
+    return rr.Quaternion(xyzw=np.roll(np.asarray(wxyz, np.float64), -1))
+
+
 class SceneRecorder:
     """Writes one scene's recording; call the log_* methods as the job proceeds, then close()."""
 
-    def __init__(self, path: Path, recording_id: str, gripper: GripperSpec) -> None:
+    def __init__(
+        self,
+        path: Path,
+        recording_id: str,
+        gripper: GripperSpec,
+        robot_meshes: Callable[[mujoco.MjModel], Sequence[BodyMesh]] | None = None,
+        pregrasp_distance_m: float = 0.10,
+    ) -> None:
+        """`robot_meshes(model)` gives the robot's visual meshes (`robot_meshes.body_meshes`, which a
+        worker caches across scenes); None draws the robot without them."""
         path.parent.mkdir(parents=True, exist_ok=True)
-        self.path = path
-        self.gripper = gripper
+        self.path, self.gripper = path, gripper
+        self.robot_meshes, self.pregrasp_distance_m = robot_meshes, pregrasp_distance_m
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self.rec.save(str(path))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        self._robot_bodies: list[int] = []
+        self._robot: list[tuple[int, str]] = []
+        self._robot_ids: set[int] = set()
+        self._objects: dict[str, int] = {}
+        self._tcp = -1
+        self._executed: Grasp | None = None
+        self._held: int | None = None
+        self._slip_path: list[np.ndarray] = []
 
     def log_scene(
         self, model: mujoco.MjModel, data: mujoco.MjData, scene: SceneSpec, assets: Mapping[str, SceneAsset]
     ) -> None:
-        """Objects as their collision hulls (posed over time by `on_step`), and the table."""
+        """The scene's static geometry (once per recording, and for objects new since), posed now."""
+        if not self._robot_ids:
+            self._log_static(model, scene)
         for i, placed in enumerate(scene.objects):
-            asset = assets[placed.asset]
-            colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
-            for k, (v, f) in enumerate(asset.hulls):
-                self.rec.log(
-                    f"world/objects/{placed.instance}/hull{k}",
-                    rr.Mesh3D(vertex_positions=v, triangle_indices=f, vertex_colors=[colour] * len(v)),
-                    static=True,
+            if placed.instance not in self._objects:
+                self._log_object(
+                    placed.instance, assets[placed.asset], OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
                 )
-        half = np.array([*(np.asarray(scene.cell.table_size_m) / 2), 0.005])
+                self._objects[placed.instance] = model.body(placed.instance).id
+        self.on_step(model, data)
+
+    def _log_static(self, model: mujoco.MjModel, scene: SceneSpec) -> None:
+        cell = scene.cell
+        self.rec.send_blueprint(
+            scene_blueprint(cell.workspace_centre_m, cell.table_top_z_m, [o.instance for o in scene.objects])
+        )
+        half = np.array([*(np.asarray(cell.table_size_m) / 2), 0.005])
         self.rec.log(
             "world/table",
             rr.Boxes3D(
-                centers=[[0, 0, scene.cell.table_top_z_m - 0.005]],
+                centers=[[*cell.workspace_centre_m[:2], cell.table_top_z_m - 0.005]],
                 half_sizes=[half],
                 colors=[[140, 115, 90]],
                 fill_mode="solid",
             ),
             static=True,
         )
-        root = [
-            b
-            for b in range(model.nbody)
-            if "ur10e/" in model.body(b).name or "floating/" in model.body(b).name
-        ]
-        self._robot_bodies = root
-        self._objects = {placed.instance: model.body(placed.instance).id for placed in scene.objects}
-        self.on_step(model, data)
+        bodies = robot_bodies(model)
+        self._robot_ids = set(bodies) or {-1}
+        self._robot = [(b, model.body(b).name.replace("/", "_")) for b in bodies]
+        for mesh in self.robot_meshes(model) if self.robot_meshes else ():
+            self.rec.log(
+                f"world/robot/{mesh.entity}/mesh",
+                rr.Mesh3D(
+                    vertex_positions=mesh.vertices, triangle_indices=mesh.faces, albedo_factor=mesh.colour
+                ),
+                static=True,
+            )
+        handles = robot_handles(scene)
+        if handles is not None:
+            self._tcp = model.site(handles.gripper.tcp_site).id
+
+    def _log_object(self, instance: str, asset: SceneAsset, colour: tuple[int, int, int]) -> None:
+        faces = getattr(asset, "faces", None)
+        if faces is not None:
+            self.rec.log(
+                f"world/objects/{instance}/mesh",
+                rr.Mesh3D(
+                    vertex_positions=asset.vertices, triangle_indices=faces, albedo_factor=[*colour, 255]
+                ),
+                static=True,
+            )
+        for k, (v, f) in enumerate(asset.hulls):
+            self.rec.log(
+                f"{hull_entity(instance)}/{k}",
+                rr.Mesh3D(vertex_positions=v, triangle_indices=f, albedo_factor=[*colour, 160]),
+                static=True,
+            )
 
     def start_attempt(
-        self, attempt: int, observation: Mapping[str, np.ndarray], candidates: Sequence[Grasp]
+        self,
+        attempt: int,
+        observation: Mapping[str, np.ndarray],
+        candidates: Sequence[Grasp],
+        rgb: np.ndarray | None = None,
     ) -> None:
-        """The camera, its depth image and the fused cloud; the top candidates coloured by score."""
+        """The camera, its depth (and colour) image and the fused cloud; the top candidates by score."""
         self.rec.set_time("attempt", sequence=attempt)
+        self._executed, self._held, self._slip_path = None, None, []
         extr = np.asarray(observation[EXTRINSICS], np.float64)
         intr = np.asarray(observation[INTRINSICS], np.float64)
         depth = np.asarray(observation[DEPTH])
@@ -113,23 +179,20 @@ class SceneRecorder:
             ),
         )
         self.rec.log("world/camera/image/depth", rr.DepthImage(depth, meter=1.0))
+        if rgb is not None:
+            self.rec.log("world/camera/image/rgb", rr.Image(rgb))
         if CLOUD in observation:
             mask = np.asarray(observation.get(CLOUD_MASK, np.ones(len(observation[CLOUD]), bool)), bool)
-            self.rec.log(
-                "world/cloud",
-                rr.Points3D(
-                    np.asarray(observation[CLOUD])[mask], radii=CLOUD_RADIUS_M, colors=[[60, 160, 230]]
-                ),
-            )
+            cloud = np.asarray(observation[CLOUD])[mask]
+            self.rec.log("world/cloud", rr.Points3D(cloud, radii=CLOUD_RADIUS_M, colors=[[60, 160, 230]]))
         shown = list(candidates[:CANDIDATES_SHOWN])
         strips: list[np.ndarray] = []
         colours: list[tuple[int, int, int]] = []
-        if shown:
-            scores = [g.score for g in shown]
-            for g in shown:
-                wire = gripper_wireframe(g, self.gripper)
-                strips.extend(wire)
-                colours.extend([score_colour(g.score, min(scores), max(scores))] * len(wire))
+        scores = [g.score for g in shown]
+        for g in shown:
+            wire = gripper_wireframe(g, self.gripper)
+            strips.extend(wire)
+            colours.extend([score_colour(g.score, min(scores), max(scores))] * len(wire))
         self.rec.log("world/candidates", rr.LineStrips3D(strips, colors=colours, radii=0.0005))
 
     def log_stages(self, stages: Sequence[PlanStage]) -> None:
@@ -153,34 +216,101 @@ class SceneRecorder:
                 )
 
     def log_executed(self, grasp: Grasp) -> None:
+        """The executed grasp (thick, white until its outcome colours it) and its pre-grasp pose."""
+        self._executed = grasp
         self.rec.log(
             "world/executed",
-            rr.LineStrips3D(gripper_wireframe(grasp, self.gripper), colors=[[255, 255, 255]], radii=0.001),
+            rr.LineStrips3D(gripper_wireframe(grasp, self.gripper), colors=[[255, 255, 255]], radii=0.0015),
+        )
+        back = grasp.translation - self.pregrasp_distance_m * grasp.approach
+        pregrasp = Grasp(back, grasp.rotation, grasp.width_m, grasp.depth_m, grasp.score)
+        self.rec.log(
+            "world/executed/pregrasp",
+            rr.LineStrips3D(
+                gripper_wireframe(pregrasp, self.gripper), colors=[PREGRASP_COLOUR], radii=0.0006
+            ),
         )
 
+    def on_phase(self, name: str, data: mujoco.MjData) -> None:
+        """A grasp phase begins: an event on the time panel; from the lift on, the slip path."""
+        self.rec.set_time(TIMELINE, duration=float(data.time))
+        self.rec.log("phases", rr.TextLog(name, level=rr.TextLogLevel.DEBUG))
+        if name == "lift" and self._tcp >= 0 and self._objects:
+            tcp = np.asarray(data.site_xpos[self._tcp])
+            self._held = min(self._objects.values(), key=lambda b: float(np.linalg.norm(data.xipos[b] - tcp)))
+
     def on_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """Object poses, the robot's links as a skeleton, and the contacts, at this sim time."""
-        self.rec.set_time("sim_time", duration=float(data.time))
+        """Body poses, the robot's contacts with their normal forces, the slip path, at this time."""
+        self.rec.set_time(TIMELINE, duration=float(data.time))
         for instance, body in self._objects.items():
-            quat = np.asarray(data.xquat[body])
             self.rec.log(
                 f"world/objects/{instance}",
-                rr.Transform3D(translation=data.xpos[body], quaternion=rr.Quaternion(xyzw=np.roll(quat, -1))),
+                rr.Transform3D(translation=data.xpos[body], quaternion=_quaternion(data.xquat[body])),
             )
-        if self._robot_bodies:
+        for body, entity in self._robot:
             self.rec.log(
-                "world/robot", rr.Points3D(data.xpos[self._robot_bodies], radii=0.01, colors=[[90, 90, 90]])
+                f"world/robot/{entity}",
+                rr.Transform3D(translation=data.xpos[body], quaternion=_quaternion(data.xquat[body])),
             )
-        if data.ncon:
-            points = np.array([data.contact[i].pos for i in range(data.ncon)])
-            self.rec.log("world/contacts", rr.Points3D(points, radii=0.003, colors=[[255, 40, 40]]))
+        self._log_contacts(model, data)
+        if self._tcp >= 0:
+            rotation = np.asarray(data.site_xmat[self._tcp]).reshape(3, 3)
+            origin = np.asarray(data.site_xpos[self._tcp])
+            self.rec.log("world/tcp", rr.Transform3D(translation=origin, mat3x3=rotation))
+            if self._held is not None:
+                self._slip_path.append((np.asarray(data.xipos[self._held]) - origin) @ rotation)
+                self.rec.log(
+                    "world/tcp/held_path",
+                    rr.LineStrips3D([np.array(self._slip_path)], colors=[PATH_COLOUR], radii=0.0008),
+                )
+
+    def _log_contacts(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        points, arrows = [], []
+        force = np.zeros(6)
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            bodies = {int(model.geom_bodyid[contact.geom1]), int(model.geom_bodyid[contact.geom2])}
+            if not bodies & self._robot_ids:
+                continue
+            mujoco.mj_contactForce(model, data, i, force)
+            points.append(np.array(contact.pos))
+            arrows.append(np.asarray(contact.frame[:3]) * force[0] * FORCE_ARROW_M_PER_N)
+        self.rec.log(
+            "world/contacts", rr.Points3D(np.reshape(points, (-1, 3)), radii=0.002, colors=[[255, 40, 40]])
+        )
+        self.rec.log(
+            "world/contacts/force",
+            rr.Arrows3D(
+                origins=np.reshape(points, (-1, 3)),
+                vectors=np.reshape(arrows, (-1, 3)),
+                colors=[[255, 120, 40]],
+                radii=0.0008,
+            ),
+        )
 
     def log_outcome(self, attempt: int, outcome: GraspOutcome) -> None:
-        level = rr.TextLogLevel.INFO if outcome.success else rr.TextLogLevel.WARN
+        """The outcome as text (cause, detail, how the object moved in the hand) and as the colour
+        of the executed grasp."""
+        success = outcome.cause is Cause.SUCCESS
         text = f"attempt {attempt}: {outcome.cause.value}" + (
             f" ({outcome.detail})" if outcome.detail else ""
         )
-        self.rec.log("log", rr.TextLog(text, level=level))
+        if outcome.slip:
+            slip = outcome.slip
+            text += (
+                f"; in the hand: {slip.get('mechanism')} in the {slip.get('phase')}, "
+                f"slide {1000 * float(slip.get('pinch_slip_m', 0.0)):.1f} mm, "
+                f"turn {float(slip.get('rotation_closing_deg', 0.0)):.1f} deg"
+            )
+        self.rec.log("log", rr.TextLog(text, level=rr.TextLogLevel.INFO if success else rr.TextLogLevel.WARN))
+        if self._executed is not None:
+            colour = SUCCESS_COLOUR if success else FAILURE_COLOUR
+            self.rec.log(
+                "world/executed",
+                rr.LineStrips3D(
+                    gripper_wireframe(self._executed, self.gripper), colors=[colour], radii=0.0015
+                ),
+            )
 
     def close(self) -> None:
         self.rec.flush()

@@ -101,6 +101,19 @@ def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert "verified without error" in proc.stdout + proc.stderr
+    printed = subprocess.run(
+        [str(rerun), "rrd", "print", "--verbose", str(files[1])],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, "RERUN_ANALYTICS": "0"},
+    ).stdout
+    assert "EyeControls3D" in printed and "EntityBehavior:visible" in printed  # the blueprint
+    for entity in ("/world/robot/ur10e_upper_arm_link/mesh", "/world/robot/ur10e_gripper_left_pad/mesh",
+                   "/world/objects/box_0/mesh", "/world/objects/box_0/hulls/0", "/world/contacts/force",
+                   "/world/executed/pregrasp", "/world/tcp/held_path", "/phases"):  # fmt: skip
+        assert f"- {entity} -" in printed, entity
+    assert printed.count("- /log -") == 1  # one outcome text for the scene's one attempt
 
 
 def test_resume_with_other_settings_objects_or_versions_is_refused(
