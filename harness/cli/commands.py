@@ -14,9 +14,10 @@ from harness.cli.assets_cmd import AssetsImport, AssetsList, AssetsSheet, Assets
 from harness.cli.datagen_cmd import Datagen
 from harness.cli.eval_ap_cmd import EvalAp
 from harness.cli.labels_cmd import LabelsBuild, LabelsShow
-from harness.cli.run_cmd import Compare, Report, Run, View
+from harness.cli.run_cmd import Compare, Report, Run
 from harness.cli.train_cmd import TrainDetector, TrainPlot, TrainShip
 from harness.cli.train_csjo_cmd import TrainContactNet, TrainScoreNet
+from harness.cli.view_cmd import View
 from harness.errors import GraspbenchError
 
 AssetsCommand = (

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -19,7 +18,7 @@ from harness.errors import ConfigError
 from harness.perception.observation import ObservationConfig
 from harness.protocols.protocols import PROTOCOLS, ProtocolScale
 from harness.report.summary import write_report
-from harness.runner.run import RECORDINGS_DIR, STORE_FILE, RunConfig, run
+from harness.runner.run import STORE_FILE, RunConfig, run
 from harness.runner.scene_job import RETRY_ON_RESUME
 from harness.store import TrialRecord, TrialStore
 from harness.versions import version_differences
@@ -153,32 +152,6 @@ class Compare:
         if len(self.run_dirs) < 1:
             raise ConfigError("compare needs at least one run folder")
         return _report(list(self.run_dirs), self.out)
-
-
-@dataclass(frozen=True)
-class View:
-    """Open a run's rerun recordings in the viewer, or say where they are on a headless machine."""
-
-    run_dir: tyro.conf.Positional[Path]
-    """A folder written by `graspbench run --record`."""
-    scene: str | None = None
-    """Only recordings whose file name contains this (e.g. cluttered_0003)."""
-
-    def run(self) -> int:
-        files = sorted((self.run_dir / RECORDINGS_DIR).rglob("*.rrd"))
-        if self.scene:
-            files = [f for f in files if self.scene in f.name]
-        if not files:
-            raise ConfigError(f"no recordings in {self.run_dir / RECORDINGS_DIR}; run with --record")
-        for f in files:
-            print(f)
-        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-            print(
-                f"no display here: copy the files and open them with `rerun FILE.rrd` ({len(files)} files)",
-                file=sys.stderr,
-            )
-            return 0
-        return subprocess.call([sys.executable, "-m", "rerun", *map(str, files)])
 
 
 def _records(run_dirs: list[Path]) -> dict[str, list[TrialRecord]]:
