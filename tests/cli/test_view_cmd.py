@@ -81,7 +81,11 @@ def test_web_serves_the_viewer_on_localhost(run_dir: Path) -> None:
                 time.sleep(0.5)
         assert status == 200, "the web viewer did not answer"
     finally:
-        server.terminate()
-        out, err = server.communicate(timeout=30)
+        server.terminate()  # the command became the server (exec), so this stops the server itself
+        try:
+            out, err = server.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            raise
     assert f"http://localhost:{port}" in err and f"-L {data_port}:localhost:{data_port}" in err
     assert out.count(".rrd") == 2
