@@ -25,6 +25,7 @@ from harness.scene.build import robot_handles
 from harness.scene.spec import SceneAsset, SceneSpec
 from harness.viz.recording_blueprint import TIMELINE, hull_entity, scene_blueprint
 from harness.viz.robot_meshes import BodyMesh, robot_bodies
+from harness.viz.wireframes import gripper_wireframe, score_colour
 from policies.grasp import Grasp
 from policies.gripper import GripperSpec
 from policies.observation import CLOUD, CLOUD_MASK, DEPTH, EXTRINSICS, INTRINSICS
@@ -43,23 +44,6 @@ PREGRASP_COLOUR = (120, 120, 200)
 SUCCESS_COLOUR = (40, 200, 80)
 FAILURE_COLOUR = (230, 50, 50)
 OBJECT_COLOURS = ((217, 115, 64), (77, 140, 204), (115, 179, 89), (204, 179, 77), (153, 102, 179))
-
-
-def gripper_wireframe(grasp: Grasp, gripper: GripperSpec) -> list[np.ndarray]:
-    """Line strips (each (k, 3)) outlining the fingers and the palm of `grasp` in the world."""
-    strips = []
-    for box in (*gripper.finger_boxes(grasp), gripper.palm_box(grasp)):
-        c = box.corners()  # (8, 3)
-        order = [0, 1, 3, 2, 0, 4, 5, 7, 6, 4]
-        strips.append(c[order])
-        strips.extend(c[[a, b]] for a, b in ((1, 5), (3, 7), (2, 6)))
-    return strips
-
-
-def score_colour(score: float, low: float, high: float) -> tuple[int, int, int]:
-    """Red (worst) to green (best) across the shown candidates."""
-    t = 0.5 if high <= low else (score - low) / (high - low)
-    return int(255 * (1 - t)), int(255 * t), 40
 
 
 def _quaternion(wxyz: np.ndarray) -> rr.Quaternion:
