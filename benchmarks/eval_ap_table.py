@@ -13,12 +13,14 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+from importlib import resources
 from pathlib import Path
 
 from benchmarks.machine import machine_info
 from harness.ap.evaluate import EvalRow, evaluate_split, summarise
 from harness.ap.metrics import PROTOCOLS
 from harness.datagen.split import default_split_dir
+from policies.learned.card import with_results
 from policies.registry import get_policy
 
 RESULTS = Path(__file__).parent / "results"
@@ -75,6 +77,26 @@ def main() -> None:
     report = table(by_split, args.policies, machine_info())
     (RESULTS / "eval_ap.md").write_text(report)
     print(report)
+    update_cards(report, args.policies)
+
+
+def update_cards(report: str, policies: list[str]) -> None:
+    """Put each shipped detector's AP rows (and the command) into its model card's Results."""
+    lines = report.splitlines()
+    header = [i for i, line in enumerate(lines) if line.startswith("| split |")]
+    if not header:
+        return
+    head = lines[header[0] : header[0] + 2]
+    command = next(line for line in lines if line.startswith("Commands:"))
+    for name in policies:
+        card = Path(str(resources.files("policies.learned") / "weights" / f"{name}.md"))
+        if not card.is_file():
+            continue
+        mine = [line for line in lines[header[0] + 2 :] if line.startswith("|") and f"| {name} |" in line]
+        intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
+        physics = "Physical trials under the paper's protocol: benchmarks/results/ (benchmarks/README.md)."
+        results = [intro, "", *head, *mine, "", physics]
+        card.write_text(with_results(card.read_text(), results))
 
 
 if __name__ == "__main__":

@@ -139,6 +139,17 @@ def model_card(name: str, run: Path, weights: Path) -> str:
     return "\n".join(lines)
 
 
+RESULTS_HEADING = "## Results"
+
+
+def with_results(card_text: str, results: list[str]) -> str:
+    """The card with its Results section replaced by `results` (markdown lines), so measured
+    numbers (AP, physics) reach the card by the command that measured them."""
+    start = card_text.find(RESULTS_HEADING)
+    head = card_text if start < 0 else card_text[:start]
+    return head.rstrip() + "\n\n" + "\n".join([RESULTS_HEADING, "", *results]).rstrip() + "\n"
+
+
 def check_size(source: Path) -> None:
     """WeightsError if `source` is over the size a repository should carry."""
     size = source.stat().st_size

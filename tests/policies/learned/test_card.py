@@ -45,3 +45,11 @@ def test_ship_refuses_weights_too_large_to_commit(tmp_path: Path, monkeypatch: p
     monkeypatch.setattr(card, "MAX_WEIGHTS_BYTES", 10)
     with pytest.raises(WeightsError, match="over the"):
         card.ship(run, "tiny", tmp_path / "weights")
+
+
+def test_results_replace_the_cards_results_section_only() -> None:
+    text = "# Model card\n\n## Training\n\nrows\n\n## Results\n\nlinked, not measured\n"
+    updated = card.with_results(text, ["| split | AP |", "|---|---|", "| seen | 12.3 |"])
+    assert updated.startswith("# Model card\n\n## Training\n\nrows\n\n## Results\n")
+    assert "linked, not measured" not in updated and updated.endswith("| seen | 12.3 |\n")
+    assert card.with_results(updated, ["again"]).count("## Results") == 1
