@@ -27,8 +27,8 @@ RESULTS = Path(__file__).parent / "results" / "recording_cost.json"
 
 
 def timed_run(out: Path, objects: int, scenes: int, record: bool) -> float:
-    command = [sys.executable, "-m", "harness.cli", "run", "--policies", "antipodal", "--objects", str(objects),
-               "--scenes", str(scenes), "--workers", "1", "--out", str(out),
+    command = [sys.executable, "-m", "harness.cli", "run", "--policies", "antipodal",
+               "--objects", str(objects), "--scenes", str(scenes), "--workers", "1", "--out", str(out),
                "--record" if record else "--no-record"]  # fmt: skip
     start = time.perf_counter()
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
