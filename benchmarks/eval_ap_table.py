@@ -5,7 +5,10 @@ evaluates the policies on every stored scene and writes the per-scene rows to
 benchmarks/results/eval_ap_<split>.jsonl and the table (both protocols, AP, AP0.8, AP0.4, and the
 mean planning time) to benchmarks/results/eval_ap.md, with the machine and the commands.
 
-Run:  python -m benchmarks.eval_ap_table [--policies antipodal random] [--splits seen similar novel]
+Run:  python -m benchmarks.eval_ap_table [--policies antipodal random] [--splits seen similar novel] [--add]
+
+`--add` evaluates only the given policies and keeps the stored rows of the others (the splits are
+regenerated bit for bit from their seed, so rows of different invocations compare).
 """
 
 from __future__ import annotations
@@ -59,22 +62,38 @@ def table(by_split: dict[str, list[EvalRow]], policies: list[str], machine: dict
     return "\n".join(lines) + "\n"
 
 
+def stored_rows(path: Path) -> list[EvalRow]:
+    """The rows a previous run wrote to `path` (none if it does not exist)."""
+    if not path.is_file():
+        return []
+    return [EvalRow(**json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+
+
 def main() -> None:
     formatter = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
     parser.add_argument("--policies", nargs="*", default=["antipodal", "random"])
     parser.add_argument("--splits", nargs="*", default=list(EVAL_SPLITS), choices=EVAL_SPLITS)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--add",
+        action="store_true",
+        help="keep the other policies' rows of the stored results (same splits and seed) and add these",
+    )
     args = parser.parse_args()
     policies = [get_policy(name) for name in args.policies]
     by_split: dict[str, list[EvalRow]] = {}
+    names = list(args.policies)
     for split in args.splits:
-        rows = evaluate_split(default_split_dir(split, args.seed), policies, args.seed)
-        with (RESULTS / f"eval_ap_{split}.jsonl").open("w") as fh:
+        path = RESULTS / f"eval_ap_{split}.jsonl"
+        kept = [r for r in stored_rows(path) if r.policy not in args.policies] if args.add else []
+        rows = kept + evaluate_split(default_split_dir(split, args.seed), policies, args.seed)
+        with path.open("w") as fh:
             fh.writelines(json.dumps(r.to_json()) + "\n" for r in rows)
         by_split[split] = rows
+        names += [r.policy for r in kept if r.policy not in names]
         print(json.dumps({split: summarise(rows)}), flush=True)
-    report = table(by_split, args.policies, machine_info())
+    report = table(by_split, names, machine_info())
     (RESULTS / "eval_ap.md").write_text(report)
     print(report)
     update_cards(report, args.policies)
