@@ -105,7 +105,8 @@ class GraspTensors:
 class Refinement:
     """The refined grasps (the original where not accepted), which were `accepted` (G,) and
     `active` (G,: optimised at all), each grasp's (contact, score) losses `initial` and `final`
-    (G, 2), and with `record_path` the path (G, iterations + 1, 8): t, approach, angle, width."""
+    (G, 2; NaN where not active), and with `record_path` the path (G, iterations + 1, 8): t,
+    approach, angle, width."""
 
     grasps: GraspTensors
     accepted: torch.Tensor
@@ -184,28 +185,64 @@ class Refiner:
         streams: Sequence[np.random.Generator],
     ) -> Refinement:
         """Refine G grasps, each on its own object's points (G, N, 3) with `valid` (G, N); grasp g
-        draws its gripper points from `streams[g]`."""
+        draws its gripper points from `streams[g]`. Only the grasps the skip rule leaves active are
+        optimised (the others are not in the batch at all); each is refined as it would be alone."""
         if len(streams) != len(grasps.score):
             raise ValueError(f"need one random stream per grasp: {len(streams)} for {len(grasps.score)}")
         c = self.config
-        with torch.no_grad():
-            features, centre = self.contactnet.encode_object(points, valid)
-            encoding = (self.contactnet.project_object(features), centre)
+        active = torch.ones_like(grasps.score, dtype=torch.bool)
+        if c.skip_score_above is not None:
+            active = grasps.score <= c.skip_score_above
+        rows = torch.nonzero(active).flatten().tolist()
+        initial = torch.full((len(active), 2), torch.nan)
+        final = initial.clone()
+        path = (
+            self._snapshot(self._params(grasps))[:, None].repeat(1, c.iterations + 1, 1)
+            if c.record_path
+            else None
+        )
+        refined = GraspTensors(*(getattr(grasps, f).clone() for f in GraspTensors.__dataclass_fields__))
+        accepted = torch.zeros_like(active)
+        if rows:
+            index = torch.tensor(rows)
+            part = GraspTensors(*(getattr(grasps, f)[index] for f in GraspTensors.__dataclass_fields__))
+            out = self._refine_active(part, points[index], valid[index], [streams[i] for i in rows])
+            for field in GraspTensors.__dataclass_fields__:
+                getattr(refined, field)[index] = getattr(out.grasps, field)
+            accepted[index], initial[index], final[index] = out.accepted, out.initial, out.final
+            if path is not None and out.path is not None:
+                path[index] = out.path
+        return Refinement(refined, accepted, active, initial, final, path)
+
+    @staticmethod
+    def _params(grasps: GraspTensors) -> dict[str, torch.Tensor]:
         angle = grasps.angle
-        params = {
+        return {
             "translation": grasps.translation.detach().clone(),
             "approach": grasps.approach.detach().clone(),
             "angle_code": torch.stack([torch.sin(2 * angle), torch.cos(2 * angle)], dim=-1).detach(),
             "width": grasps.width.detach().clone(),
         }
+
+    def _refine_active(
+        self,
+        grasps: GraspTensors,
+        points: torch.Tensor,
+        valid: torch.Tensor,
+        streams: Sequence[np.random.Generator],
+    ) -> Refinement:
+        """The optimisation of a batch whose grasps are all active."""
+        c = self.config
+        with torch.no_grad():
+            features, centre = self.contactnet.encode_object(points, valid)
+            encoding = (self.contactnet.project_object(features), centre)
+        params = self._params(grasps)
         for value in params.values():
             value.requires_grad_(True)
         rates = {"translation": c.lr_translation, "approach": c.lr_approach, "angle_code": c.lr_angle,
                  "width": c.lr_width}  # fmt: skip
         optimiser = torch.optim.Adam([{"params": [params[k]], "lr": rates[k]} for k in params])
         active = torch.ones_like(grasps.score, dtype=torch.bool)
-        if c.skip_score_above is not None:
-            active = grasps.score <= c.skip_score_above
         depth = grasps.depth.detach()
         path = [self._snapshot(params)] if c.record_path else []
         initial = None
@@ -214,7 +251,7 @@ class Refiner:
             if initial is None:
                 initial = torch.stack([contact, score], dim=1).detach()
             optimiser.zero_grad(set_to_none=True)
-            (objective * active).sum().backward()
+            objective.sum().backward()
             for value in params.values():
                 if value.grad is not None:
                     value.grad.nan_to_num_(nan=0.0, posinf=0.0, neginf=0.0)

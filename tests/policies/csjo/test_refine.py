@@ -81,6 +81,7 @@ def test_high_scoring_and_broken_grasps_are_kept_as_they_were() -> None:
     torch.testing.assert_close(out.grasps.translation[0], grasps.translation[0])
     assert torch.isnan(out.grasps.width[2])  # the original, not a refinement of a NaN
     assert torch.isfinite(out.grasps.translation).all()
+    assert torch.isnan(out.initial[0]).all()  # a skipped grasp is not in the optimised batch at all
 
 
 def test_a_batch_refines_each_grasp_as_it_would_alone() -> None:
