@@ -29,7 +29,9 @@ PAPER_CLUTTER_SCENES = 10
 """Clutter scenes per method in the paper's real-robot protocol."""
 
 
-def run_args(policies: list[str], times: int, object_set: str, out: Path, seed: int) -> list[str]:
+def run_args(
+    policies: list[str], times: int, object_set: str, out: Path, seed: int, workers: int
+) -> list[str]:
     """The `graspbench run` arguments this benchmark runs."""
     return [
         "run",
@@ -43,6 +45,8 @@ def run_args(policies: list[str], times: int, object_set: str, out: Path, seed: 
         str(times),
         "--scenes",
         str(PAPER_CLUTTER_SCENES * times),
+        "--workers",
+        str(workers),
         "--no-record",
         "--out",
         str(out),
@@ -59,10 +63,11 @@ def main() -> None:
     parser.add_argument("--set", default="realworld", dest="object_set")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None, help="run folder (default runs/paper-<set>-<T>x)")
+    parser.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     args = parser.parse_args()
     out = args.out or Path("runs") / f"paper-{args.object_set}-{args.times}x"
-    cli = run_args(args.policies, args.times, args.object_set, out, args.seed)
+    cli = run_args(args.policies, args.times, args.object_set, out, args.seed, args.workers)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "harness.cli", *cli], check=False)
     wall = time.perf_counter() - start

@@ -56,11 +56,12 @@ def ensure_paper_real(cache: AssetCache, shared: Path) -> None:
         sys.exit(f"importing paper-real failed: {' '.join(command)}")
 
 
-def run_set(object_set: str, policy: str, times: int, seed: int) -> Path:
+def run_set(object_set: str, policy: str, times: int, seed: int, workers: int) -> Path:
     out = Path("runs") / f"gap-{object_set}-{times}x"
     scenes = str(PAPER_CLUTTER_SCENES * times)
     cli = ["run", "--set", object_set, "--policies", policy, "--seed", str(seed), "--trials", str(times),
-           "--scenes", scenes, "--no-record", "--out", str(out), "--resume"]  # fmt: skip
+           "--scenes", scenes, "--workers", str(workers), "--no-record", "--out", str(out),
+           "--resume"]  # fmt: skip
     if subprocess.run([sys.executable, "-m", "harness.cli", *cli], check=False).returncode != 0:
         sys.exit(f"graspbench {' '.join(cli)} failed; rerun this script to resume it")
     return out
@@ -160,6 +161,7 @@ def main() -> None:
     parser.add_argument("--times", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--shared", type=Path, default=DEFAULT_SHARED)
+    parser.add_argument("--workers", type=int, default=0, help="worker processes (0: all cores)")
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     args = parser.parse_args()
     cache = AssetCache()
@@ -176,7 +178,7 @@ def main() -> None:
         "sets": {},
     }
     for object_set in SETS:
-        out = run_set(object_set, args.policy, args.times, args.seed)
+        out = run_set(object_set, args.policy, args.times, args.seed, args.workers)
         result["sets"][object_set] = compare_set(
             object_set, out, args.policy, objects_table(object_set, cache)
         )
