@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.report.metrics import by_protocol, scene_tallies
+from harness.report.paper_reference import paper_reference_table
 from harness.report.plots import plot_cause_counts, plot_success_rates
 from harness.report.stats import (
     DEFAULT_SETTINGS,
@@ -107,6 +108,9 @@ def _markdown_report(
     summaries: Sequence[PolicySummary], comparisons: Comparisons, intro: str, confidence: float
 ) -> str:
     parts = ["# Grasp benchmark report\n", intro + "\n", "## Results\n", paper_table(summaries)]
+    reference = paper_reference_table(summaries)
+    if reference:
+        parts.append(reference)
     details = clutter_table(summaries)
     if details:
         parts += ["## Clutter details\n", details]
