@@ -97,8 +97,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         run = Path(tmp) / "run"
         cli = [sys.executable, "-m", "harness.cli"]
-        subprocess.run([*cli, "run", "--protocol", "isolated", "--policies", "antipodal", "--objects",
-                        str(args.objects), "--out", str(run)], check=True)  # fmt: skip
+        trials = ["run", "--protocol", "isolated", "--policies", "antipodal", "--workers", "1",
+                  "--objects", str(args.objects), "--out", str(run)]  # fmt: skip
+        subprocess.run([*cli, *trials], check=True)
         web, data = _free_port(), _free_port()
         view = ["view", str(run), "--web", "--port", str(web), "--data-port", str(data),
                 "--policy", "antipodal",
