@@ -16,8 +16,6 @@ point's draw (per epoch, step and slot), so the run is a function of its config 
 
 from __future__ import annotations
 
-import dataclasses
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,7 +32,8 @@ from policies.csjo.scorenet import ScoreNet, ScoreNetConfig
 from policies.csjo.weights import NetName, save_net
 from policies.gripper import ROBOTIQ_2F85
 from policies.learned.pcr import contact_points
-from policies.training.run import RunSchedule, StepLog, TrainingRun, steps_per_epoch
+from policies.training.run import StepLog, TrainingRun
+from policies.training.schedule import TrainingSchedule
 
 
 class CropSource(Protocol):
@@ -46,12 +45,11 @@ class CropSource(Protocol):
 
 
 @dataclass(frozen=True)
-class CsjoTrainConfig:
-    """Attributes:
+class CsjoTrainConfig(TrainingSchedule):
+    """Attributes (and the schedule's, `policies.training.schedule`; batch_size counts crops):
     net: which network this run trains.
     form: the contact-map form ContactNet learns (`code` or `paper`).
-    epochs, batch_size (crops per step), max_lr, seed, threads, checkpoint_every_s, augment: as the
-        detector's `TrainConfig`; max_crops: the first N crops only (small runs and tests).
+    max_crops: the first N crops only (small runs and tests).
     perturb_translation_m, perturb_rotation_deg, perturb_width_m: standard deviations of the
         perturbation of ContactNet's input grasps.
     """
@@ -62,11 +60,6 @@ class CsjoTrainConfig:
     form: ContactMapForm = "code"
     epochs: int = 20
     batch_size: int = 8
-    max_lr: float = 1e-3
-    seed: int = 0
-    checkpoint_every_s: float = 300.0
-    threads: int = 2
-    augment: bool = True
     max_crops: int | None = None
     grasps_per_crop: int = 16
     perturb_translation_m: float = 0.005
@@ -79,11 +72,9 @@ class CsjoTrainConfig:
         return self.contactnet.object_points if self.net == "contactnet" else self.scorenet.object_points
 
     def to_json(self) -> dict[str, Any]:
-        out = dataclasses.asdict(self)
+        out = super().to_json()
         out.pop("scorenet" if self.net == "contactnet" else "contactnet")
-        for key in ("threads", "checkpoint_every_s"):  # how fast, not what is learned
-            out.pop(key)
-        return json.loads(json.dumps(out))
+        return out
 
 
 def weights_name(net: NetName) -> str:
@@ -117,10 +108,7 @@ class CsjoTrainer:
                 ContactNet(config.contactnet) if config.net == "contactnet" else ScoreNet(config.scorenet)
             )
         record = {"train": config.to_json(), "data_sha256": crops.digest()}
-        schedule = RunSchedule(
-            config.epochs, steps_per_epoch(self.n_crops, config.batch_size), config.max_lr, config.threads,
-            config.checkpoint_every_s,
-        )  # fmt: skip
+        schedule = config.run_schedule(self.n_crops)
 
         def save(path: Path) -> None:
             save_net(self.model, path, record)

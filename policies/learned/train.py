@@ -9,7 +9,6 @@ function of its config. The run folder's checkpoints, loss records and resume ru
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,13 +29,12 @@ from policies.training.run import (
     CHECKPOINT,
     LOSSES_CSV,
     SESSIONS,
-    RunSchedule,
     StepLog,
     TrainingError,
     TrainingRun,
     cpu_name,
-    steps_per_epoch,
 )
+from policies.training.schedule import TrainingSchedule
 
 __all__ = ["CHECKPOINT", "LOSSES_CSV", "SESSIONS", "WEIGHTS", "StepLog", "TrainConfig", "Trainer",
            "TrainingError", "cpu_name", "step_losses"]  # fmt: skip
@@ -46,14 +44,10 @@ BN_MOMENTUM_INIT, BN_DECAY, BN_DECAY_EPOCHS, BN_MOMENTUM_MIN = 0.5, 0.5, 2, 0.00
 
 
 @dataclass(frozen=True)
-class TrainConfig:
-    """Attributes:
+class TrainConfig(TrainingSchedule):
+    """Attributes (and the schedule's, `policies.training.schedule`; the authors: 360 epochs of 30
+    scenes, batch 2, 1e-3):
     pcr: add phi x L_PCR (`pcr_config`) to L_grasp.
-    epochs, batch_size, max_lr: the schedule (the authors: 360 epochs of 30 scenes, batch 2, 1e-3).
-    seed: the one seed every draw comes from.
-    checkpoint_every_s: wall time between checkpoints (at most 10 minutes is lost to a kill -9).
-    threads: torch CPU threads.
-    augment: random yaw of each sample.
     max_scenes: train on the split's first N scenes only (small runs and tests).
     """
 
@@ -61,20 +55,11 @@ class TrainConfig:
     pcr_config: PcrConfig = field(default_factory=PcrConfig)
     detector: DetectorConfig = field(default_factory=DetectorConfig)
     losses: LossWeights = field(default_factory=LossWeights)
-    epochs: int = 12
-    batch_size: int = 2
-    max_lr: float = 1e-3
-    seed: int = 0
-    checkpoint_every_s: float = 300.0
-    threads: int = 2
-    augment: bool = True
     max_scenes: int | None = None
 
     def to_json(self) -> dict[str, Any]:
-        out = dataclasses.asdict(self)
+        out = super().to_json()
         out["detector"] = self.detector.to_json()
-        out.pop("threads")  # how fast, not what is learned
-        out.pop("checkpoint_every_s")
         return json.loads(json.dumps(out))
 
 
@@ -110,10 +95,7 @@ class Trainer:
             torch.manual_seed(config.seed)
             self.model = GraspDetector(config.detector)
         record = {"train": config.to_json(), "data_sha256": scenes.digest()}
-        per_epoch = steps_per_epoch(self.n_scenes, config.batch_size)
-        schedule = RunSchedule(
-            config.epochs, per_epoch, config.max_lr, config.threads, config.checkpoint_every_s
-        )
+        schedule = config.run_schedule(self.n_scenes)
 
         def save(path: Path) -> None:
             save_weights(self.model, path, record)
