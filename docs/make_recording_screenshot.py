@@ -6,7 +6,7 @@ SwiftShader software GL: no GPU, no display), waits for the viewer to load and d
 docs/images/recording_view.png. Needs the `docs` extra (`pip install -e ".[docs]"`: websockets,
 for the DevTools socket) and a Chromium (`apt install chromium`).
 
-Run:  python docs/make_recording_screenshot.py [--scene isolated/0000] [--wait-s 40]
+Run:  python docs/make_recording_screenshot.py [--scene isolated/0000] [--wait-s 90]
 """
 
 from __future__ import annotations
@@ -85,7 +85,7 @@ def main() -> None:
     parser.add_argument("--scene", default="isolated/0000")
     parser.add_argument("--objects", type=int, default=2)
     parser.add_argument(
-        "--wait-s", type=float, default=40.0, help="how long the viewer gets to load and draw"
+        "--wait-s", type=float, default=90.0, help="how long the viewer gets to load and draw"
     )
     parser.add_argument(
         "--browser", default=shutil.which("chromium") or shutil.which("chromium-browser") or ""

@@ -3,8 +3,9 @@
 Menagerie's UR10e and 2F-85 put their visual meshes in geom group 2 (collision in group 3); together
 they hold about 200,000 triangles, 7 MB a recording. Each body's visual meshes are merged in the
 body frame and decimated (quadric, `fast_simplification` through trimesh) to at most
-`MAX_FACES_PER_BODY` where the decimation can (the gripper's mount, non-manifold, stays at about
-12,000), which keeps the shape a person recognises: the robot is about 0.9 MB of a recording.
+`MAX_FACES_PER_BODY` where the decimation can (vertices shared first, or it tears holes; a few
+parts stay at up to about 12,000), which keeps the shape a person recognises: the robot is about
+1 MB of a recording.
 A recording logs them once (static) and moves them with one transform per body per step.
 """
 
@@ -18,7 +19,7 @@ import trimesh
 
 # Menagerie's visual geom group.
 VISUAL_GROUP = 2
-# Triangles kept per body: the arm's 7 links and the gripper's 14 bodies in about 37,000.
+# Triangles kept per body where decimation reaches it: the whole robot in about 49,000.
 MAX_FACES_PER_BODY = 1500
 # Bodies whose names contain one of these are the robot's.
 ROBOT_PREFIXES = ("ur10e/", "floating/")
@@ -73,6 +74,7 @@ def body_meshes(model: mujoco.MjModel, max_faces: int = MAX_FACES_PER_BODY) -> l
             continue
         merged = trimesh.util.concatenate([_geom_mesh(model, g) for g in geoms])
         assert isinstance(merged, trimesh.Trimesh)
+        merged.merge_vertices()  # MuJoCo splits vertices per face: decimating them unshared tears holes
         if len(merged.faces) > max_faces:
             merged = merged.simplify_quadric_decimation(face_count=max_faces)
         colour = _geom_colour(model, max(geoms, key=lambda g: model.mesh_facenum[model.geom_dataid[g]]))
