@@ -11,10 +11,11 @@ object and pose) is executed on the UR10e + 2F-85 under four conditions:
 
 "before" is (old, menagerie), "after" is (new, default); the two other cells separate the two
 changes. Objects: the procedural `realworld` set and the 20 real meshes in ../shared/objects
-(imported as `paper-real` is, with its masses). Writes benchmarks/results/hull_grasps.json: per
-condition the causes and success; per family the share of `slipped` and the slip mechanisms; per
-object the inflation under both hull settings and the cause in each condition. Rows are journalled
-(benchmarks/results/hull_grasps.partial.jsonl), so a killed run continues where it stopped.
+(imported as `paper-real` is, with its masses). Writes benchmarks/results/hull_grasps.json and
+its tables (.md): per condition the causes and success; per family the share of `slipped` and
+the slip mechanisms; per object the inflation under both hull settings and the cause in each
+condition. Rows are journalled (benchmarks/results/hull_grasps.partial.jsonl), so a killed run
+continues where it stopped.
 
 Run:  python -m benchmarks.hull_grasps [--shared PATH] [--sets realworld paper-real]
 """
@@ -141,6 +142,48 @@ def per_object(rows: list[dict[str, Any]], inflation: dict[str, dict[str, float]
     return lines
 
 
+def markdown(result: dict[str, Any]) -> str:
+    """The results as tables: per condition, per family (slipped share before and after), and the
+    objects whose outcome changed with the hulls."""
+    summary = result["summary"]
+    before, after = result["before"], result["after"]
+    lines = [
+        "# Scripted grasps before and after: faithful hulls and the grip-force setting",
+        "",
+        f"Command: `{result['command']}`. Machine: {result['machine']['cpu']}, "
+        f"{result['machine']['cores']} cores; {result['conditions']}. Grip force per pad: "
+        + ", ".join(f"{k} {v:.1f} N" for k, v in result["grip_force_n"].items())
+        + f". Before = {before}, after = {after}.",
+        "",
+        "| hulls / grip | attempts | success rate | causes |",
+        "|---|---|---|---|",
+    ]
+    for key, s in summary.items():
+        causes = ", ".join(f"{c} {n}" for c, n in s["causes"].items())
+        lines.append(f"| {key} | {s['attempts']} | {s['success_rate']:.3f} | {causes} |")
+    lines += ["", f"Share of `slipped` per family, {before} -> {after} (mechanisms after):", "",
+              "| family | attempts | slipped before | slipped after | mechanisms after |",
+              "|---|---|---|---|---|"]  # fmt: skip
+    for family_name, b in summary[before]["families"].items():
+        a = summary[after]["families"].get(family_name, b)
+        mech = ", ".join(f"{m} {n}" for m, n in a["slip_mechanisms"].items()) or "-"
+        shares = f"{b['slipped_share']:.2f} | {a['slipped_share']:.2f}"
+        lines.append(f"| {family_name} | {b['attempts']} | {shares} | {mech} |")
+    lines += ["", "Objects whose causes changed between the hull settings (poses in order):", "",
+              "| object | inflation old -> new | " + " | ".join(f"{h}/{g}" for h, g in CONDITIONS) + " |",
+              "|---|---|" + "---|" * len(CONDITIONS)]  # fmt: skip
+    for o in result["objects"]:
+        cells = [", ".join(o[f"{h}/{g}"]) for h, g in CONDITIONS]
+        if o["old/menagerie"] != o["new/menagerie"] or o["old/default"] != o["new/default"]:
+            inf = o["inflation"]
+            lines.append(
+                f"| {o['object']} | {inf.get('old', '?')} -> {inf.get('new', '?')} | "
+                + " | ".join(cells)
+                + " |"
+            )
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -190,6 +233,7 @@ def main() -> None:
         "objects": per_object(rows, inflation),
     }
     (RESULTS / "hull_grasps.json").write_text(json.dumps(result, indent=1))
+    (RESULTS / "hull_grasps.md").write_text(markdown(result))
     print(json.dumps(result["summary"], indent=1))
 
 
