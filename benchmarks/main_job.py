@@ -1,6 +1,6 @@
 """Time the main job: `graspbench run` with no arguments, from an empty run folder.
 
-Run:  python -m benchmarks.main_job [--workers 0]
+Run:  python -m benchmarks.main_job [--workers 0] [--conditions TEXT]
 Writes benchmarks/results/main_job.json (the wall time, the machine, the run's summary) and copies
 the run's plots to docs/images/main_job_*.png for docs/protocols.md.
 The asset cache is used as it is (build it first with `graspbench assets list --set realworld`
@@ -30,12 +30,15 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
+    parser.add_argument(
+        "--workers", type=int, default=0, help="worker processes (0: all cores, the default run)"
+    )
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         start = time.perf_counter()
         proc = subprocess.run(
-            [sys.executable, "-m", "harness.cli", "run", "--out", str(out)],
+            [sys.executable, "-m", "harness.cli", "run", "--out", str(out), "--workers", str(args.workers)],
             capture_output=True,
             text=True,
             check=False,
@@ -48,7 +51,7 @@ def main() -> None:
         for plot in ("rates.png", "causes.png"):
             shutil.copy(out / plot, DOC_IMAGES / f"main_job_{plot}")
     result = {
-        "command": "graspbench run",
+        "command": "graspbench run" + (f" --workers {args.workers}" if args.workers else ""),
         "wall_s": round(wall, 1),
         "machine": machine_info(),
         "versions": outcome_versions(),
