@@ -66,7 +66,7 @@ class Run:
     """Smoke run: 5 objects, 1 clutter scene."""
     record: bool = True
     """Write a rerun recording (.rrd) of every scene under RUN/recordings (see `graspbench view`);
-    about 0.5 to 2 MB a scene, no measurable time (--no-record to skip)."""
+    about 1.3 MB an isolated scene and 2.7 MB a pile, no measurable time (--no-record to skip)."""
     recording_layout: Literal["scene", "run"] = "scene"
     """"scene": one .rrd per scene; "run": also one merged .rrd per policy (recordings/POLICY.rrd)."""
 
