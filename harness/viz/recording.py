@@ -69,9 +69,12 @@ class SceneRecorder:
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self.rec.save(str(path))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        self._static_logged = False
+        self._clock_s, self._clock_offset_s = 0.0, 0.0
         self._robot: list[tuple[int, str]] = []
         self._robot_ids: set[int] = set()
         self._objects: dict[str, int] = {}
+        self._logged_objects: dict[str, list[str]] = {}
         self._tcp = -1
         self._executed: Grasp | None = None
         self._held: int | None = None
@@ -80,16 +83,39 @@ class SceneRecorder:
     def log_scene(
         self, model: mujoco.MjModel, data: mujoco.MjData, scene: SceneSpec, assets: Mapping[str, SceneAsset]
     ) -> None:
-        """The scene's static geometry (once per recording, and for objects new since), posed now."""
-        if not self._robot_ids:
+        """The scene as it is now: geometry logged once per recording (robot, table) or per object
+        appearance, objects removed since the last call cleared, and the body ids of `model` (a
+        clutter scene is recompiled after each removal, so ids change) for the poses."""
+        self._set_clock(data)
+        if not self._static_logged:
             self._log_static(model, scene)
+            self._static_logged = True
+        bodies = robot_bodies(model)
+        self._robot_ids = set(bodies)
+        self._robot = [(b, model.body(b).name.replace("/", "_")) for b in bodies]
+        handles = robot_handles(scene)
+        self._tcp = model.site(handles.gripper.tcp_site).id if handles is not None else -1
+        present = {placed.instance: model.body(placed.instance).id for placed in scene.objects}
+        for instance in sorted(set(self._objects) - set(present)):
+            for entity in self._logged_objects[instance]:
+                self.rec.log(entity, rr.Clear(recursive=False))
         for i, placed in enumerate(scene.objects):
-            if placed.instance not in self._objects:
-                self._log_object(
-                    placed.instance, assets[placed.asset], OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
+            if placed.instance not in self._logged_objects:
+                colour = OBJECT_COLOURS[i % len(OBJECT_COLOURS)]
+                self._logged_objects[placed.instance] = self._log_object(
+                    placed.instance, assets[placed.asset], colour
                 )
-                self._objects[placed.instance] = model.body(placed.instance).id
+        self._objects = present
+        self._held = None
         self.on_step(model, data)
+
+    def _set_clock(self, data: mujoco.MjData) -> None:
+        """The recording's sim_time: the simulator's time, continued across the recompiles of a
+        clutter scene (each starts its clock at 0 again), so attempts follow one another."""
+        if float(data.time) + self._clock_offset_s < self._clock_s:
+            self._clock_offset_s = self._clock_s - float(data.time)
+        self._clock_s = float(data.time) + self._clock_offset_s
+        self.rec.set_time(TIMELINE, duration=self._clock_s)
 
     def _log_static(self, model: mujoco.MjModel, scene: SceneSpec) -> None:
         cell = scene.cell
@@ -107,9 +133,6 @@ class SceneRecorder:
             ),
             static=True,
         )
-        bodies = robot_bodies(model)
-        self._robot_ids = set(bodies) or {-1}
-        self._robot = [(b, model.body(b).name.replace("/", "_")) for b in bodies]
         for mesh in self.robot_meshes(model) if self.robot_meshes else ():
             self.rec.log(
                 f"world/robot/{mesh.entity}/mesh",
@@ -118,26 +141,25 @@ class SceneRecorder:
                 ),
                 static=True,
             )
-        handles = robot_handles(scene)
-        if handles is not None:
-            self._tcp = model.site(handles.gripper.tcp_site).id
 
-    def _log_object(self, instance: str, asset: SceneAsset, colour: tuple[int, int, int]) -> None:
+    def _log_object(self, instance: str, asset: SceneAsset, colour: tuple[int, int, int]) -> list[str]:
+        """Log an object's mesh and hulls (temporal, so a removal can clear them); their entities."""
+        root = f"world/objects/{instance}"
+        entities = [root]
         faces = getattr(asset, "faces", None)
         if faces is not None:
-            self.rec.log(
-                f"world/objects/{instance}/mesh",
-                rr.Mesh3D(
-                    vertex_positions=asset.vertices, triangle_indices=faces, albedo_factor=[*colour, 255]
-                ),
-                static=True,
+            mesh = rr.Mesh3D(
+                vertex_positions=asset.vertices, triangle_indices=faces, albedo_factor=[*colour, 255]
             )
+            self.rec.log(f"{root}/mesh", mesh)
+            entities.append(f"{root}/mesh")
         for k, (v, f) in enumerate(asset.hulls):
+            hull = f"{hull_entity(instance)}/{k}"
             self.rec.log(
-                f"{hull_entity(instance)}/{k}",
-                rr.Mesh3D(vertex_positions=v, triangle_indices=f, albedo_factor=[*colour, 160]),
-                static=True,
+                hull, rr.Mesh3D(vertex_positions=v, triangle_indices=f, albedo_factor=[*colour, 160])
             )
+            entities.append(hull)
+        return entities
 
     def start_attempt(
         self,
@@ -217,7 +239,7 @@ class SceneRecorder:
 
     def on_phase(self, name: str, data: mujoco.MjData) -> None:
         """A grasp phase begins: an event on the time panel; from the lift on, the slip path."""
-        self.rec.set_time(TIMELINE, duration=float(data.time))
+        self._set_clock(data)
         self.rec.log("phases", rr.TextLog(name, level=rr.TextLogLevel.DEBUG))
         if name == "lift" and self._tcp >= 0 and self._objects:
             tcp = np.asarray(data.site_xpos[self._tcp])
@@ -225,7 +247,7 @@ class SceneRecorder:
 
     def on_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Body poses, the robot's contacts with their normal forces, the slip path, at this time."""
-        self.rec.set_time(TIMELINE, duration=float(data.time))
+        self._set_clock(data)
         for instance, body in self._objects.items():
             self.rec.log(
                 f"world/objects/{instance}",

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from runner_setup import PATHS, essence, run_config
 
+from harness.protocols.protocols import ProtocolScale
 from harness.runner import run as run_module
 from harness.runner.run import STORE_FILE, run
 from harness.store import RunConfigMismatch, TrialStore
@@ -114,6 +115,28 @@ def test_recordings_are_written_and_verify(tmp_path: Path) -> None:
                    "/world/executed/pregrasp", "/world/tcp/held_path", "/phases"):  # fmt: skip
         assert f"- {entity} -" in printed, entity
     assert printed.count("- /log -") == 1  # one outcome text for the scene's one attempt
+
+
+@pytest.mark.slow
+def test_a_recorded_pile_runs_every_attempt_and_clears_what_was_removed(tmp_path: Path) -> None:
+    """Each removal recompiles the scene (body ids change); recording must follow, not fail."""
+    config = replace(
+        run_config(tmp_path / "pile", 1, protocol="cluttered", objects=5, in_process=True),
+        scale=ProtocolScale(scenes=1),
+        record=True,
+    )
+    run(config)
+    with TrialStore(tmp_path / "pile" / STORE_FILE) as store:
+        records = store.records("runner_policies:TopDown")
+    assert records and not any(r.outcome.cause.value == "harness_error" for r in records)
+    assert sum(r.success for r in records) >= 1
+    (path,) = (tmp_path / "pile" / "recordings").rglob("*.rrd")
+    rerun = Path(sys.executable).with_name("rerun")
+    command = [str(rerun), "rrd", "print", "--verbose", str(path)]
+    env = {**os.environ, "RERUN_ANALYTICS": "0"}
+    printed = subprocess.run(command, capture_output=True, text=True, check=True, env=env).stdout
+    assert "Clear" in printed  # a removed object leaves the picture
+    assert printed.count("- /log -") == len(records)
 
 
 def test_resume_with_other_settings_objects_or_versions_is_refused(
