@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-from importlib import resources
 from pathlib import Path
 
 from benchmarks.machine import machine_info
@@ -24,6 +23,7 @@ from harness.ap.evaluate import EvalRow, evaluate_split, summarise
 from harness.ap.metrics import PROTOCOLS
 from harness.datagen.split import default_split_dir
 from policies.learned.card import with_results
+from policies.learned.policy import SHIPPED, weights_path
 from policies.registry import get_policy
 
 RESULTS = Path(__file__).parent / "results"
@@ -108,7 +108,9 @@ def update_cards(report: str, policies: list[str]) -> None:
     head = lines[header[0] : header[0] + 2]
     command = next(line for line in lines if line.startswith("Commands:"))
     for name in policies:
-        card = Path(str(resources.files("policies.learned") / "weights" / f"{name}.md"))
+        if name not in SHIPPED:
+            continue
+        card = weights_path(name).with_suffix(".md")
         if not card.is_file():
             continue
         mine = [line for line in lines[header[0] + 2 :] if line.startswith("|") and f"| {name} |" in line]

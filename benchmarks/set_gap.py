@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from benchmarks.asset_build import DEFAULT_SHARED
+from benchmarks.asset_build import DEFAULT_SHARED, PAPER_MASSES
 from benchmarks.machine import machine_info
 from benchmarks.paper_protocol import PAPER_CLUTTER_SCENES
 from harness.assets.cache import AssetCache
@@ -37,7 +37,6 @@ from harness.versions import outcome_versions
 
 RESULTS = Path(__file__).parent / "results"
 SETS = ("realworld", "paper-real")
-PAPER_MASSES = Path(__file__).resolve().parents[1] / "assets" / "masses" / "paper-real.csv"
 
 
 def group(object_set: str, name: str, source: str) -> str:
