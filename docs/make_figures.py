@@ -75,7 +75,13 @@ def main() -> None:
     rng = np.random.default_rng(0)
     mug = assets["similar/mug_003"]
     isolated = isolated_scene(mug, 0, rng)
-    names = ["similar/mug_003", "novel/necked_003", "similar/banana_003", "novel/star_001", "similar/can_002"]
+    names = [
+        "similar/mug_003",
+        "novel/necked_003",
+        "similar/banana_003",
+        "novel/star_001",
+        "similar/bottle_001",
+    ]
     pile = pile_scene([assets[n] for n in names], rng)
     for name, scene in (("isolated", isolated), ("clutter", pile)):
         Image.fromarray(render(scene, assets, EYE_M, TARGET_M)).save(OUT / f"scene_{name}.png")

@@ -33,6 +33,12 @@ def box_mesh() -> trimesh.Trimesh:
     return trimesh.creation.box((0.04, 0.06, 0.10))
 
 
+@pytest.fixture(scope="session")
+def stroke_memo(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One folder of `realworld` stroke-fit verdicts for the whole session (each takes ~0.3 s)."""
+    return tmp_path_factory.mktemp("stroke_fit")
+
+
 @pytest.fixture
 def shared_objects() -> Path:
     if not SHARED_OBJECTS.is_dir():

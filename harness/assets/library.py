@@ -39,6 +39,10 @@ class SetEntry:
     options: ObjectOptions
 
 
+#: Folder of the asset cache that keeps `realworld`'s stroke-fit verdicts.
+STROKE_FIT_MEMO = "stroke_fit"
+
+
 def sets_dir(cache: AssetCache) -> Path:
     return cache.root / "sets"
 
@@ -61,7 +65,7 @@ def set_entries(set_name: str, cache: AssetCache, seed: int = 0) -> list[SetEntr
                 source=ProceduralSource(spec, set_name, source_version(spec)),
                 options=ObjectOptions(scale=1.0, density_kg_m3=spec.density_kg_m3),
             )
-            for spec in procedural_set(set_name, seed)
+            for spec in procedural_set(set_name, seed, memo_dir=cache.root / STROKE_FIT_MEMO)
         ]
     path = sets_dir(cache) / f"{set_name}.json"
     if not path.is_file():

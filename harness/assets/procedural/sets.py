@@ -10,14 +10,16 @@ global RNG. Parameters are rounded to PARAM_DECIMALS when drawn, so a manifest r
   parameter space) from every train draw of its family: same distribution, unseen objects.
 - novel: adversarial families, NOVEL_PER_FAMILY objects each: unseen generators.
 - realworld: REALWORLD_FROM_NOVEL novel + REALWORLD_FROM_SIMILAR similar objects, spread across
-  families, named "<source set>/<name>": the subset that is also fabricated for real trials.
+  families, named "<source set>/<name>": the subset that is also fabricated for real trials. Only
+  objects a 2F-85 can pinch as they rest on the table are taken (harness.assets.procedural.stroke_fit),
+  as only such objects were picked for the paper's real trials.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -27,6 +29,14 @@ import trimesh
 
 from harness.assets.procedural.families import FAMILIES, family_names, get_family
 from harness.assets.procedural.family import PARAM_DECIMALS, Family
+from harness.assets.procedural.stroke_fit import (
+    RULE_VERSION,
+    StrokeFit,
+    load_memo,
+    memo_key,
+    store_memo,
+    stroke_fit,
+)
 from harness.errors import ConfigError
 
 __all__ = [
@@ -42,7 +52,9 @@ __all__ = [
 ]
 
 #: Bump whenever a range or the drawing scheme changes what a (set, seed) draws; a builder's change
-#: to one family's geometry bumps that family's `revision` instead (`source_version`).
+#: to one family's geometry bumps that family's `revision` instead (`source_version`). Which objects
+#: `realworld` takes has its own version (stroke_fit.RULE_VERSION, in that manifest): it changes no
+#: object's geometry, so no cached build.
 GENERATOR_VERSION = "1"
 SET_NAMES = ("train", "similar", "novel", "realworld")
 TRAIN_PER_FAMILY = 12
@@ -179,9 +191,12 @@ def _novel(seed: int) -> tuple[ObjectSpec, ...]:
     return tuple(specs)
 
 
-def _spread(specs: Sequence[ObjectSpec], count: int, rng: np.random.Generator) -> list[ObjectSpec]:
-    """`count` specs taken round-robin over the families (family order and order within a family
-    shuffled by `rng`), so no family gets a second pick before every family has one."""
+def _spread(
+    specs: Sequence[ObjectSpec], count: int, rng: np.random.Generator, keep: Callable[[ObjectSpec], bool]
+) -> list[ObjectSpec]:
+    """The first `count` specs that `keep` accepts, taken round-robin over the families (family order
+    and order within a family shuffled by `rng`), so no family gets a second pick before every
+    family has one. `keep` is asked in that order and only until `count` are found."""
     groups: dict[str, list[ObjectSpec]] = {}
     for spec in specs:
         groups.setdefault(spec.family, []).append(spec)
@@ -189,49 +204,81 @@ def _spread(specs: Sequence[ObjectSpec], count: int, rng: np.random.Generator) -
     queues = [[groups[f][i] for i in rng.permutation(len(groups[f]))] for f in order]
     picked: list[ObjectSpec] = []
     for rank in range(max(len(q) for q in queues)):
-        picked += [q[rank] for q in queues if rank < len(q)]
-    if len(picked) < count:
-        raise ConfigError(f"cannot pick {count} objects from a set of {len(picked)}")
-    return picked[:count]
+        for spec in (q[rank] for q in queues if rank < len(q)):
+            if keep(spec):
+                picked.append(spec)
+                if len(picked) == count:
+                    return picked
+    raise ConfigError(f"cannot pick {count} objects from a set of {len(specs)}: only {len(picked)} qualify")
 
 
-def _realworld(seed: int) -> tuple[ObjectSpec, ...]:
+def fits_stroke(spec: ObjectSpec, memo_dir: Path | None = None) -> StrokeFit:
+    """`stroke_fit` of the spec's mesh, read from or written to `memo_dir` when given (a verdict
+    takes about 0.3 s; the asset cache keeps them so a run does not redo them)."""
+    key = memo_key(spec.to_json())
+    cached = load_memo(memo_dir, key) if memo_dir is not None else None
+    if cached is not None:
+        return cached
+    fit = stroke_fit(spec.build())
+    if memo_dir is not None:
+        store_memo(memo_dir, key, fit)
+    return fit
+
+
+def _realworld(seed: int, memo_dir: Path | None) -> tuple[ObjectSpec, ...]:
     rng = _stream(seed, "realworld", "selection")
-    picks = _spread(procedural_set("novel", seed), REALWORLD_FROM_NOVEL, rng)
-    picks += _spread(procedural_set("similar", seed), REALWORLD_FROM_SIMILAR, rng)
+
+    def keep(spec: ObjectSpec) -> bool:
+        return fits_stroke(spec, memo_dir).fits
+
+    picks = _spread(procedural_set("novel", seed), REALWORLD_FROM_NOVEL, rng, keep)
+    picks += _spread(procedural_set("similar", seed), REALWORLD_FROM_SIMILAR, rng, keep)
     renamed = [replace(s, name=f"{s.source_set}/{s.name}") for s in picks]
     return tuple(sorted(renamed, key=lambda s: s.name))
 
 
-def procedural_set(name: str, seed: int = 0) -> tuple[ObjectSpec, ...]:
+def procedural_set(name: str, seed: int = 0, *, memo_dir: Path | None = None) -> tuple[ObjectSpec, ...]:
     """The specs of set `name` (one of SET_NAMES) for `seed`; a pure function of both.
 
-    Only parameters are drawn here (cheap); meshes are built on demand by ObjectSpec.build.
+    Only parameters are drawn here (cheap); meshes are built on demand by ObjectSpec.build, except
+    that `realworld` builds its candidates' meshes to judge them (`fits_stroke`, remembered in
+    `memo_dir` when given: the verdicts, not the choice, so a memo can never change the set).
     """
     _check_seed(seed)
-    builders = {"train": _train, "similar": _similar, "novel": _novel, "realworld": _realworld}
+    builders: dict[str, Callable[[int], tuple[ObjectSpec, ...]]] = {
+        "train": _train,
+        "similar": _similar,
+        "novel": _novel,
+        "realworld": lambda s: _realworld(s, memo_dir),
+    }
     if name not in builders:
         raise ConfigError(f"unknown procedural set {name!r}; valid sets: {', '.join(SET_NAMES)}")
     return builders[name](seed)
 
 
-def manifest(name: str, seed: int = 0) -> dict[str, Any]:
+def manifest(name: str, seed: int = 0, *, memo_dir: Path | None = None) -> dict[str, Any]:
     """JSON-serialisable description of a set: enough to rebuild every object exactly."""
-    return {
+    data: dict[str, Any] = {
         "set": name,
         "seed": int(seed),
         "generator_version": GENERATOR_VERSION,
-        "objects": [spec.to_json() for spec in procedural_set(name, seed)],
+        "objects": [spec.to_json() for spec in procedural_set(name, seed, memo_dir=memo_dir)],
     }
+    if name == "realworld":
+        data["selection"] = f"stroke_fit/{RULE_VERSION}"
+    return data
 
 
-def write_manifests(out_dir: Path, seed: int = 0) -> list[Path]:
+def write_manifests(out_dir: Path, seed: int = 0, *, memo_dir: Path | None = None) -> list[Path]:
     """Write `<out_dir>/<set>.json` for every set (indented, sorted keys); returns the paths."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name in SET_NAMES:
         path = out_dir / f"{name}.json"
-        path.write_text(json.dumps(manifest(name, seed), indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        path.write_text(
+            json.dumps(manifest(name, seed, memo_dir=memo_dir), indent=2, sort_keys=True) + "\n",
+            encoding="utf-8",
+        )
         paths.append(path)
     return paths
 

@@ -13,8 +13,8 @@ MANIFESTS = Path(__file__).resolve().parents[3] / "assets" / "manifests"
 
 
 @pytest.mark.parametrize("name", SET_NAMES)
-def test_shipped_manifest_is_current(name: str) -> None:
+def test_shipped_manifest_is_current(name: str, stroke_memo: Path) -> None:
     shipped = json.loads((MANIFESTS / f"{name}.json").read_text())
-    assert shipped == json.loads(json.dumps(manifest(name, 0))), (
+    assert shipped == json.loads(json.dumps(manifest(name, 0, memo_dir=stroke_memo))), (
         f"assets/manifests/{name}.json is stale: regenerate with write_manifests(Path('assets/manifests'))"
     )

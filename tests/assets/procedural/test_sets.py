@@ -29,11 +29,11 @@ SEEDS = (0, 1, 7, 123_456)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_set_sizes_and_families(seed: int) -> None:
+def test_set_sizes_and_families(seed: int, stroke_memo: Path) -> None:
     train = procedural_set("train", seed)
     similar = procedural_set("similar", seed)
     novel = procedural_set("novel", seed)
-    realworld = procedural_set("realworld", seed)
+    realworld = procedural_set("realworld", seed, memo_dir=stroke_memo)
     assert len(train) >= 100 and len(similar) >= 30 and len(novel) >= 30 and len(realworld) == 20
 
     household, adversarial = set(family_names("household")), set(family_names("adversarial"))
@@ -51,8 +51,8 @@ def test_set_sizes_and_families(seed: int) -> None:
 
 
 @pytest.mark.parametrize("name", SET_NAMES)
-def test_names_unique_and_sources_recorded(name: str) -> None:
-    specs = procedural_set(name, 0)
+def test_names_unique_and_sources_recorded(name: str, stroke_memo: Path) -> None:
+    specs = procedural_set(name, 0, memo_dir=stroke_memo)
     assert len({s.name for s in specs}) == len(specs)
     for spec in specs:
         if name == "realworld":
@@ -61,9 +61,9 @@ def test_names_unique_and_sources_recorded(name: str) -> None:
             assert spec.source_set == name and spec.name.startswith(f"{spec.family}_")
 
 
-def test_realworld_objects_are_copies_of_their_sources() -> None:
+def test_realworld_objects_are_copies_of_their_sources(stroke_memo: Path) -> None:
     sources = {n: {s.name: s for s in procedural_set(n, 3)} for n in ("novel", "similar")}
-    for spec in procedural_set("realworld", 3):
+    for spec in procedural_set("realworld", 3, memo_dir=stroke_memo):
         set_name, _, original = spec.name.partition("/")
         assert replace(spec, name=original) == sources[set_name][original]
 
@@ -79,14 +79,15 @@ def test_similar_draws_keep_their_distance_from_train(seed: int) -> None:
 
 
 @pytest.mark.parametrize("name", SET_NAMES)
-def test_sets_are_pure_functions_of_name_and_seed(name: str) -> None:
+def test_sets_are_pure_functions_of_name_and_seed(name: str, stroke_memo: Path) -> None:
+    """Realworld's first draw here computes every verdict (no memo); the rest read the memo."""
     first = procedural_set(name, 0)
     # Disturbing the global generators must not matter (the legacy call is the point here).
     np.random.seed(99)  # noqa: NPY002
     random.seed(99)
-    assert procedural_set(name, 0) == first
-    assert procedural_set(name, 1) != first
-    assert hash(first) == hash(procedural_set(name, 0))
+    assert procedural_set(name, 0, memo_dir=stroke_memo) == first
+    assert procedural_set(name, 1, memo_dir=stroke_memo) != first
+    assert hash(first) == hash(procedural_set(name, 0, memo_dir=stroke_memo))
 
 
 def test_draws_are_pinned() -> None:
@@ -99,9 +100,9 @@ def test_draws_are_pinned() -> None:
     assert blob.name == "blob_000" and blob.params_dict()["noise_seed"] == 1291.0
 
 
-def test_params_are_rounded_and_in_range() -> None:
+def test_params_are_rounded_and_in_range(stroke_memo: Path) -> None:
     for name in SET_NAMES:
-        for spec in procedural_set(name, 0):
+        for spec in procedural_set(name, 0, memo_dir=stroke_memo):
             family = FAMILIES[spec.family]
             family.check_params(spec.params_dict())
             lo, hi = family.density_range_kg_m3
@@ -117,17 +118,17 @@ def test_every_object_of_every_set_builds() -> None:
             assert mesh.is_volume, spec.name
 
 
-def test_manifest_round_trip(tmp_path: Path) -> None:
-    paths = write_manifests(tmp_path / "manifests", seed=5)
+def test_manifest_round_trip(tmp_path: Path, stroke_memo: Path) -> None:
+    paths = write_manifests(tmp_path / "manifests", seed=5, memo_dir=stroke_memo)
     assert [p.name for p in paths] == [f"{n}.json" for n in SET_NAMES]
     for name, path in zip(SET_NAMES, paths, strict=True):
         text = path.read_text(encoding="utf-8")
         data = json.loads(text)
-        assert data == manifest(name, 5)
+        assert data == manifest(name, 5, memo_dir=stroke_memo)
         assert text == json.dumps(data, indent=2, sort_keys=True) + "\n"
         assert data["set"] == name and data["seed"] == 5 and data["generator_version"] == GENERATOR_VERSION
         specs = tuple(ObjectSpec.from_json(o) for o in data["objects"])
-        assert specs == procedural_set(name, 5)
+        assert specs == procedural_set(name, 5, memo_dir=stroke_memo)
     spec = procedural_set("novel", 5)[0]
     rebuilt = ObjectSpec.from_json(json.loads(json.dumps(spec.to_json()))).build()
     assert rebuilt.vertices.tobytes() == spec.build().vertices.tobytes()
