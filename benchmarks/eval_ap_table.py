@@ -83,7 +83,6 @@ def main() -> None:
     args = parser.parse_args()
     policies = [get_policy(name) for name in args.policies]
     by_split: dict[str, list[EvalRow]] = {}
-    names = list(args.policies)
     for split in args.splits:
         path = RESULTS / f"eval_ap_{split}.jsonl"
         kept = [r for r in stored_rows(path) if r.policy not in args.policies] if args.add else []
@@ -91,12 +90,16 @@ def main() -> None:
         with path.open("w") as fh:
             fh.writelines(json.dumps(r.to_json()) + "\n" for r in rows)
         by_split[split] = rows
-        names += [r.policy for r in kept if r.policy not in names]
         print(json.dumps({split: summarise(rows)}), flush=True)
-    report = table(by_split, names, machine_info())
+    report = table(by_split, policy_names(by_split), machine_info())
     (RESULTS / "eval_ap.md").write_text(report)
     print(report)
     update_cards(report, args.policies)
+
+
+def policy_names(by_split: dict[str, list[EvalRow]]) -> list[str]:
+    """Every policy with rows in any split, each once, in the order the rows first name them."""
+    return list(dict.fromkeys(r.policy for rows in by_split.values() for r in rows))
 
 
 def update_cards(report: str, policies: list[str]) -> None:
@@ -115,7 +118,11 @@ def update_cards(report: str, policies: list[str]) -> None:
             continue
         mine = [line for line in lines[header[0] + 2 :] if line.startswith("|") and f"| {name} |" in line]
         intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
-        physics = "Physical trials under the paper's protocol: benchmarks/results/ (benchmarks/README.md)."
+        physics = (
+            "Physical trials under the paper's protocol at 5x its trials (`python -m "
+            "benchmarks.paper_protocol`): benchmarks/results/paper_protocol_realworld_5x.md, "
+            "discussed in docs/detector.md."
+        )
         results = [intro, "", *head, *mine, "", physics]
         card.write_text(with_results(card.read_text(), results))
 

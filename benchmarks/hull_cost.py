@@ -4,8 +4,11 @@
 CoACD's preprocessing on auto, no hull cap); "new" is `PipelineConfig()`. The same five objects
 (the real meshes with the most hulls under the new settings), the same seed and the same pile
 recipe; the pile is settled in each model, then `mj_step` is timed over `STEPS` steps with the arm
-at home (the raw baseline is the same model with the objects' collisions off). Ratios are of
-medians of `REPEATS` repetitions measured in this one run.
+at home (the raw baseline is the same model with the objects' collisions off). Each is timed twice:
+with island sleeping, as the harness runs (a pile at rest stops being simulated, so its hulls cost
+little until something touches it), and with sleeping off, every contact computed each step (the
+cost while the gripper stirs the pile, and the bound). Ratios are of medians of `REPEATS`
+repetitions measured in this one run.
 
 Run:  python -m benchmarks.hull_cost [--shared PATH]   (writes benchmarks/results/hull_cost.json)
 """
@@ -50,24 +53,29 @@ def _step_time(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, float
     return statistics.median(times), float(np.mean(contacts))
 
 
+def _set_sleep(model: mujoco.MjModel, on: bool) -> None:
+    bit = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+    model.opt.enableflags = (model.opt.enableflags | bit) if on else (model.opt.enableflags & ~bit)
+
+
 def measure(assets: list[ObjectAsset]) -> dict:
     scene = pile_scene(assets, np.random.default_rng(PILE_SEED), seed=PILE_SEED)
     by_name = {a.name: a for a in assets}
     model, data = compile_scene(scene, by_name)
-    per_step, contacts = _step_time(model, data)
+    out: dict = {"objects": [a.name for a in assets], "hulls": [len(a.hulls) for a in assets]}
+    for label, on in (("sleep", True), ("awake", False)):
+        _set_sleep(model, on)
+        per_step, contacts = _step_time(model, data)
+        out[label] = {"step_ms": round(1000 * per_step, 4), "contacts_mean": round(contacts, 1)}
     instances = {o.instance for o in scene.objects}
     object_geoms = [g for g in range(model.ngeom) if model.geom(g).name.split("/")[0] in instances]
     model.geom_contype[object_geoms] = 0
     model.geom_conaffinity[object_geoms] = 0
     model.body_gravcomp[:] = 1.0  # objects without collisions would fall through the table
+    _set_sleep(model, False)
     raw, _ = _step_time(model, data)
-    return {
-        "objects": [a.name for a in assets],
-        "hulls": [len(a.hulls) for a in assets],
-        "step_ms": round(1000 * per_step, 4),
-        "contacts_mean": round(contacts, 1),
-        "step_ms_objects_without_collision": round(1000 * raw, 4),
-    }
+    out["step_ms_objects_without_collision"] = round(1000 * raw, 4)
+    return out
 
 
 def main() -> None:
@@ -93,7 +101,9 @@ def main() -> None:
         "new": measure(chosen),
         "old": measure(old),
     }
-    result["new_over_old_step_time"] = round(result["new"]["step_ms"] / result["old"]["step_ms"], 3)
+    for label in ("sleep", "awake"):
+        ratio = result["new"][label]["step_ms"] / result["old"][label]["step_ms"]
+        result[f"new_over_old_step_time_{label}"] = round(ratio, 3)
     args.out.write_text(json.dumps(result, indent=1))
     print(json.dumps({k: v for k, v in result.items() if k != "machine"}, indent=1))
 

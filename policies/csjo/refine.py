@@ -22,8 +22,8 @@ they are, as the authors skip them. The ablations of the paper's Table 2 switch 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import torch
@@ -99,6 +99,15 @@ class GraspTensors:
     width: torch.Tensor
     depth: torch.Tensor
     score: torch.Tensor
+
+    def map(self, fn: Callable[[torch.Tensor], torch.Tensor]) -> GraspTensors:
+        """The same grasps with `fn` applied to every field (a copy, a subset by index)."""
+        return GraspTensors(*(fn(getattr(self, f.name)) for f in fields(self)))
+
+    def put(self, index: torch.Tensor, other: GraspTensors) -> None:
+        """Write `other`'s grasps (K,) into rows `index` (K,) of these, in place."""
+        for f in fields(self):
+            getattr(self, f.name)[index] = getattr(other, f.name)
 
 
 @dataclass
@@ -201,14 +210,13 @@ class Refiner:
             if c.record_path
             else None
         )
-        refined = GraspTensors(*(getattr(grasps, f).clone() for f in GraspTensors.__dataclass_fields__))
+        refined = grasps.map(torch.clone)
         accepted = torch.zeros_like(active)
         if rows:
             index = torch.tensor(rows)
-            part = GraspTensors(*(getattr(grasps, f)[index] for f in GraspTensors.__dataclass_fields__))
+            part = grasps.map(lambda t: t[index])
             out = self._refine_active(part, points[index], valid[index], [streams[i] for i in rows])
-            for field in GraspTensors.__dataclass_fields__:
-                getattr(refined, field)[index] = getattr(out.grasps, field)
+            refined.put(index, out.grasps)
             accepted[index], initial[index], final[index] = out.accepted, out.initial, out.final
             if path is not None and out.path is not None:
                 path[index] = out.path
