@@ -36,9 +36,9 @@ def cloud_instances(
 ) -> np.ndarray:  # fmt: skip
     """(N,) int32 instance of each world point (N, 3): the views' majority, -1 if none."""
     n = len(points)
-    if n == 0 or not views:
+    top = max((int(v.segmentation.max()) for v in views if v.segmentation.size), default=-1)
+    if n == 0 or top < 0:  # no views, or no view shows any instance
         return np.full(n, -1, np.int32)
-    top = max(int(v.segmentation.max()) for v in views)
     votes = np.zeros((n, top + 2), np.int32)  # column 0: background, id k: column k + 1
     for view in views:
         h, w = view.depth_m.shape

@@ -37,6 +37,11 @@ STOP_WAIT_S = 5.0
 """How long a terminated worker gets to exit before it is killed."""
 
 
+def threads_per_worker(workers: int) -> int:
+    """The cores each of `workers` processes may use for math libraries: all of them shared out."""
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 class WorkerStartError(GraspbenchError):
     """Workers cannot start (a systemic fault, not a scene result); the message says why."""
 
@@ -90,7 +95,7 @@ class WorkerPool(Generic[J, R]):
         parent, child = self._ctx.Pipe(duplex=True)
         process = self._ctx.Process(
             target=worker.serve,
-            args=(child, self._factory, self._payload, os.getpid()),
+            args=(child, self._factory, self._payload, os.getpid(), threads_per_worker(self._workers)),
             name="graspbench-worker",
             daemon=True,
         )

@@ -20,6 +20,8 @@ from harness.headless import configure_gl
 
 PARENT_CHECK_S = 1.0
 """How often a worker checks that the process that started it is still there."""
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+"""What OpenMP (torch), MKL and OpenBLAS (numpy) read for their thread counts when first loaded."""
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -30,16 +32,29 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
+def limit_threads(threads: int) -> None:
+    """Cap this process's math-library threads at `threads` (the user's own settings win).
+
+    Each worker would otherwise start one thread per core, so workers x cores threads share the
+    cores, and the many small tensor operations of C-SJO's 300 steps wait on each other (two
+    2-thread workers on 2 cores: 2.4 to 3.4 s per isolated `pcr+csjo` plan, against 1.8 to 2.9 s
+    with one thread each). Called before anything loads those libraries."""
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, str(threads))
+
+
 def _build(factory: str, payload: bytes) -> Any:
     module, _, attr = factory.partition(":")
     build = getattr(importlib.import_module(module), attr)
     return build(pickle.loads(payload))
 
 
-def serve(conn: Connection, factory: str, payload: bytes, parent_pid: int) -> None:
-    """Answer ("job", j) with ("result", runner.run(j)) until ("stop", None) or the pipe closes."""
+def serve(conn: Connection, factory: str, payload: bytes, parent_pid: int, threads: int = 1) -> None:
+    """Answer ("job", j) with ("result", runner.run(j)) until ("stop", None) or the pipe closes;
+    `threads` caps the math libraries' threads (`limit_threads`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+    limit_threads(threads)
     configure_gl()
     try:
         runner = _build(factory, payload)

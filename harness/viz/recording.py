@@ -23,7 +23,9 @@ import rerun as rr
 from harness.execution.outcome import Cause, GraspOutcome
 from harness.scene.build import robot_handles
 from harness.scene.spec import SceneAsset, SceneSpec
+from harness.viz.outcome_text import outcome_text
 from harness.viz.recording_blueprint import TIMELINE, hull_entity, scene_blueprint
+from harness.viz.robot_contacts import robot_contacts
 from harness.viz.robot_meshes import BodyMesh, robot_bodies
 from harness.viz.wireframes import gripper_wireframe, score_colour
 from policies.grasp import Grasp
@@ -271,26 +273,12 @@ class SceneRecorder:
                 )
 
     def _log_contacts(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        points, arrows = [], []
-        force = np.zeros(6)
-        for i in range(data.ncon):
-            contact = data.contact[i]
-            bodies = {int(model.geom_bodyid[contact.geom1]), int(model.geom_bodyid[contact.geom2])}
-            if not bodies & self._robot_ids:
-                continue
-            mujoco.mj_contactForce(model, data, i, force)
-            points.append(np.array(contact.pos))
-            arrows.append(np.asarray(contact.frame[:3]) * force[0] * FORCE_ARROW_M_PER_N)
-        self.rec.log(
-            "world/contacts", rr.Points3D(np.reshape(points, (-1, 3)), radii=0.002, colors=[[255, 40, 40]])
-        )
+        points, forces = robot_contacts(model, data, self._robot_ids)
+        self.rec.log("world/contacts", rr.Points3D(points, radii=0.002, colors=[[255, 40, 40]]))
         self.rec.log(
             "world/contacts/force",
             rr.Arrows3D(
-                origins=np.reshape(points, (-1, 3)),
-                vectors=np.reshape(arrows, (-1, 3)),
-                colors=[[255, 120, 40]],
-                radii=0.0008,
+                origins=points, vectors=forces * FORCE_ARROW_M_PER_N, colors=[[255, 120, 40]], radii=0.0008
             ),
         )
 
@@ -298,16 +286,7 @@ class SceneRecorder:
         """The outcome as text (cause, detail, how the object moved in the hand) and as the colour
         of the executed grasp."""
         success = outcome.cause is Cause.SUCCESS
-        text = f"attempt {attempt}: {outcome.cause.value}" + (
-            f" ({outcome.detail})" if outcome.detail else ""
-        )
-        if outcome.slip:
-            slip = outcome.slip
-            text += (
-                f"; in the hand: {slip.get('mechanism')} in the {slip.get('phase')}, "
-                f"slide {1000 * float(slip.get('pinch_slip_m', 0.0)):.1f} mm, "
-                f"turn {float(slip.get('rotation_closing_deg', 0.0)):.1f} deg"
-            )
+        text = outcome_text(attempt, outcome)
         self.rec.log("log", rr.TextLog(text, level=rr.TextLogLevel.INFO if success else rr.TextLogLevel.WARN))
         if self._executed is not None:
             colour = SUCCESS_COLOUR if success else FAILURE_COLOUR

@@ -7,7 +7,8 @@ import time
 
 
 class Doubler:
-    """Runs a job by doubling it; job -1 kills the worker mid-job, job -2 sleeps for a minute."""
+    """Runs a job by doubling it; job -1 kills the worker mid-job, job -2 sleeps for a minute, job -3
+    answers the worker's OMP_NUM_THREADS."""
 
     def __init__(self, payload: object) -> None:
         if payload == "fail":
@@ -19,6 +20,8 @@ class Doubler:
             os._exit(7)
         if job == -2:
             time.sleep(60)
+        if job == -3:
+            return int(os.environ["OMP_NUM_THREADS"]), self.pid
         return job * 2, self.pid
 
 

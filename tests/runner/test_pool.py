@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.runner.pool import WorkerPool, WorkerStartError
+from harness.runner.pool import WorkerPool, WorkerStartError, threads_per_worker
 
 HERE = Path(__file__).resolve().parent
 FACTORY = "pool_jobs:make"
@@ -57,3 +57,17 @@ def test_close_stops_busy_workers() -> None:
     for pid in pids:
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
+
+
+def test_workers_share_the_cores_out_for_math_libraries(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two workers on two cores get one math thread each (oversubscription slows torch badly);
+    a user's own OMP_NUM_THREADS wins."""
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    assert threads_per_worker(1) == (os.cpu_count() or 1)
+    assert threads_per_worker(10_000) == 1
+    with WorkerPool(2, FACTORY, "ok") as pool:
+        seen = {f.result[0] for f in pool.run([-3, -3]) if f.result}
+    assert seen == {threads_per_worker(2)}
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    with WorkerPool(1, FACTORY, "ok") as pool:
+        assert [f.result[0] for f in pool.run([-3]) if f.result] == [3]
