@@ -23,6 +23,8 @@ from harness.runner.scene_job import RETRY_ON_RESUME
 from harness.store import TrialRecord, TrialStore
 from harness.versions import version_differences
 
+#: The paper's comparison: its baseline detector against PCR + C-SJO, paired on the same scenes.
+DEFAULT_POLICIES = ("baseline", "pcr+csjo")
 # `--quick`: a smoke run of the whole pipeline in a few minutes (not a measurement).
 QUICK_OBJECTS = 5
 QUICK_SCENES = 1
@@ -32,15 +34,17 @@ QUICK_SCENES = 1
 class Run:
     """Run a protocol for each policy on identical scenes, store every trial, write the report.
 
-    With no arguments: the paper's protocol (isolated + cluttered) on `realworld` with the
-    `antipodal` and `random` policies, printed as the paper's table with intervals and the paired
-    comparison. Trials are committed as they finish; `--resume` continues a killed run.
+    With no arguments: the paper's protocol (isolated + cluttered) on `realworld` with the paper's
+    comparison, the learned detector without PCR (`baseline`) against PCR refined by C-SJO
+    (`pcr+csjo`), printed as the paper's table with intervals and the paired comparison, the
+    paper's real-robot numbers beside it. Trials are committed as they finish; `--resume`
+    continues a killed run.
     """
 
     protocol: Annotated[str, tyro.conf.arg(help=f"one of {', '.join(PROTOCOLS)}")] = "paper"
     set_name: Annotated[str, tyro.conf.arg(name="set")] = "realworld"
     """Object set to draw scenes from."""
-    policies: tuple[str, ...] = ("antipodal", "random")
+    policies: tuple[str, ...] = DEFAULT_POLICIES
     """Policy names or module:attr specs; the first is the baseline of the comparison."""
     seed: int = 0
     """Run seed; every scene's seed derives from it."""

@@ -147,6 +147,10 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
             outcome = self._executor.execute(grasp, target)
         return self._finish_attempt(outcome, start)
 
+    def encodes_grasp(self, action: np.ndarray) -> bool:
+        """Whether `step(action)` would execute a grasp rather than end as `invalid_action`."""
+        return not isinstance(decode_action(action, self._action_box), str)
+
     def pass_attempt(self, outcome: GraspOutcome) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """An attempt in which nothing reached the robot (`outcome.cause` is no_grasp or
         policy_error): it spends one attempt of the budget, the scene is unchanged, and the next

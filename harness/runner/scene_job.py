@@ -177,6 +177,7 @@ class JobRunner:
             started = time.time()
             t0 = time.perf_counter()
             grasp, problem, candidates = self._plan(obs, rng)
+            grasp = executable(grasp, candidates, env)
             planned = time.perf_counter()
             if recorder is not None:
                 recorder.start_attempt(attempt, obs, candidates, env.camera_rgb())
@@ -234,3 +235,14 @@ class JobRunner:
     def close(self) -> None:
         for env in self._envs.values():
             env.close()
+
+
+def executable(best: Grasp | None, candidates: Sequence[Grasp], env: GraspEnv) -> Grasp | None:
+    """The first of the policy's ranked grasps the cell can execute: inside the action space (the
+    workspace box, the stroke, the depth range). A policy that knows nothing of the workspace, as
+    a learned detector, would otherwise propose the same unreachable grasp attempt after attempt;
+    a real cell filters its candidates the same way. With none inside, the best is sent as it is
+    and ends as `invalid_action`."""
+    if best is None or env.encodes_grasp(best.as_vector()):
+        return best
+    return next((g for g in candidates if env.encodes_grasp(g.as_vector())), best)

@@ -14,12 +14,16 @@ from typing import Any
 import pytest
 
 from harness.cli import main
+from harness.cli.run_cmd import DEFAULT_POLICIES, Run
 from harness.runner.run import STORE_FILE
 from harness.store import TrialRecord, TrialStore
 
 GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "quick_run.json"
 WRITE_GOLDEN = "GRASPBENCH_WRITE_GOLDEN"
 """Set to 1 to rewrite the golden file from this run (after a deliberate change of outcomes)."""
+GOLDEN_POLICIES = ("antipodal", "random")
+"""The golden records hold the physics and the analytic policies: a learned policy's floats may
+differ in the last bits across CPUs (torch's kernels), so the default learned pair is not in them."""
 NUMBER_TOL = 1e-3
 """Absolute tolerance on the golden numbers (metres, unitless rotation entries)."""
 
@@ -32,7 +36,9 @@ def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     buffer = io.StringIO()
     capture.setattr(sys, "stdout", buffer)
     try:
-        assert main(["run", "--quick", "--out", str(out), "--workers", "2"]) == 0
+        assert (
+            main(["run", "--quick", "--out", str(out), "--workers", "2", "--policies", *GOLDEN_POLICIES]) == 0
+        )
     finally:
         capture.undo()
     return out, buffer.getvalue()
@@ -116,8 +122,13 @@ def test_view_resume_and_refusals(
     listed = capsys.readouterr()
     assert listed.out.strip().endswith("cluttered_0000.rrd") and "no display" in listed.err
     # The same folder again without --resume is refused, with the fix named.
-    assert main(["run", "--quick", "--out", str(out)]) == 2
+    assert main(["run", "--quick", "--out", str(out), "--policies", *GOLDEN_POLICIES]) == 2
     assert "--resume" in capsys.readouterr().err
     # Resuming a finished run adds nothing and reports the same numbers.
-    assert main(["run", "--quick", "--out", str(out), "--resume"]) == 0
+    assert main(["run", "--quick", "--out", str(out), "--resume", "--policies", *GOLDEN_POLICIES]) == 0
     assert json.loads((out / "summary.json").read_text())["policies"] == summary["policies"]
+
+
+def test_the_default_run_is_the_papers_comparison() -> None:
+    assert DEFAULT_POLICIES == ("baseline", "pcr+csjo")
+    assert Run().policies == DEFAULT_POLICIES and Run().set_name == "realworld" and Run().protocol == "paper"

@@ -28,6 +28,27 @@ class TopDown:
         return [Grasp(np.array([*(centre + jitter), near[:, 2].max()]), TOP_DOWN, 0.08, 0.03, 1.0)]
 
 
+#: A grasp point far outside any workspace box: the action space refuses it.
+FAR_AWAY_M = np.array([50.0, 50.0, 50.0])
+
+
+class OffWorkspaceFirst(TopDown):
+    """TopDown's grasp, ranked behind one 50 m away that the cell cannot execute."""
+
+    name = "off_workspace_first"
+
+    def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        good = super().plan(observation, rng)
+        return [Grasp(FAR_AWAY_M, TOP_DOWN, 0.08, 0.03, 2.0), *good]
+
+
+class OnlyOffWorkspace:
+    name = "only_off_workspace"
+
+    def plan(self, observation: Observation, rng: np.random.Generator) -> list[Grasp]:
+        return [Grasp(FAR_AWAY_M, TOP_DOWN, 0.08, 0.03, 1.0)]
+
+
 class Raising:
     name = "raising"
 

@@ -76,6 +76,19 @@ def test_broken_policies_are_recorded_not_fatal(tmp_path: Path) -> None:
     assert "not a Grasp" in garbage[0].outcome.detail
 
 
+def test_the_best_grasp_the_cell_can_execute_is_the_one_executed(tmp_path: Path) -> None:
+    """A grasp outside the action space is skipped for the next ranked one; with no other, the
+    attempt is `invalid_action` as before."""
+    policies = ("runner_policies:OffWorkspaceFirst", "runner_policies:OnlyOffWorkspace")
+    run(run_config(tmp_path / "ws", 1, policies, objects=1, in_process=True))
+    with TrialStore(tmp_path / "ws" / STORE_FILE) as s:
+        skipped = s.records("runner_policies:OffWorkspaceFirst")
+        only = s.records("runner_policies:OnlyOffWorkspace")
+    assert len(skipped) == 3 and not any(r.outcome.cause.value == "invalid_action" for r in skipped)
+    assert all(r.grasp is not None and max(abs(v) for v in r.grasp[13:16]) < 5 for r in skipped)
+    assert [r.outcome.cause.value for r in only] == ["invalid_action"] * 3
+
+
 def test_a_policy_that_asks_for_gt_masks_gets_them(tmp_path: Path) -> None:
     run(run_config(tmp_path / "masks", 1, ("runner_policies:NeedsMasks",), objects=1, in_process=True))
     with TrialStore(tmp_path / "masks" / STORE_FILE) as s:
