@@ -120,7 +120,7 @@ def update_cards(report: str, policies: list[str]) -> None:
         intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
         physics = (
             "Physical trials under the paper's protocol at 5x its trials (`python -m "
-            "benchmarks.paper_protocol`): benchmarks/results/paper_protocol_realworld_5x.md, "
+            "benchmarks.paper_protocol`): benchmarks/results/paper_protocol_realworld_5x*.md, "
             "discussed in docs/detector.md."
         )
         results = [intro, "", *head, *mine, "", physics]
