@@ -111,9 +111,9 @@ class ProjectedHead:
 
     def finish(self, grip: torch.Tensor) -> torch.Tensor:
         """(B, N) head outputs for gripper features (B, F_g)."""
-        x = (self.object_part + (grip @ self.gripper_weight.T)[:, None]).relu()
+        x = (self.object_part + (grip @ self.gripper_weight.T)[:, None]).relu_()
         for weight, bias in self.layers:
-            x = (x @ weight.T + bias).relu()
+            x = (x @ weight.T).add_(bias).relu_()
         return self.out(x)[..., 0]
 
 

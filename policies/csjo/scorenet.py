@@ -75,7 +75,9 @@ class ScoreNet(nn.Module):
         n = points.shape[1]
         opening = torch.stack([width, depth], dim=-1)[:, None, :].expand(-1, n, -1) / LOCAL_SCALE_M
         encoded = self.points(torch.cat([local, opening], dim=-1))
-        encoded = encoded.masked_fill(~valid[..., None], -torch.inf).amax(dim=1)
+        if not bool(valid.all()):  # refinement's crops are all valid: the mask would copy for nothing
+            encoded = encoded.masked_fill(~valid[..., None], -torch.inf)
+        encoded = encoded.amax(dim=1)
         encoded = torch.where(torch.isfinite(encoded), encoded, torch.zeros_like(encoded))
         grip = self.gripper(gripper / LOCAL_SCALE_M).amax(dim=1)
         return self.head(torch.cat([encoded, grip], dim=-1))[:, 0]
