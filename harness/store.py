@@ -83,6 +83,10 @@ class TrialKey(NamedTuple):
     attempt: int
 
 
+EXECUTED_RANK = "executed_rank"
+"""Record `extra` key: the executed grasp's place in the policy's ranking when the harness skipped
+better-ranked grasps the cell cannot execute (`harness.runner.scene_job.executable`); absent when it
+ran the policy's first grasp."""
 TARGET_HULL_INFLATION = "target_hull_inflation"
 """Record `extra` key: the target's collision hulls exceed the asset pipeline's inflation bound by
 this factor (union volume / mesh volume); reports flag the object."""

@@ -37,9 +37,13 @@ STOP_WAIT_S = 5.0
 """How long a terminated worker gets to exit before it is killed."""
 
 
-def threads_per_worker(workers: int) -> int:
-    """The cores each of `workers` processes may use for math libraries: all of them shared out."""
-    return max(1, (os.cpu_count() or 1) // workers)
+WORKER_MATH_THREADS = 1
+"""OpenMP / MKL / OpenBLAS threads of each worker (`worker.math_threads`). Parallelism comes from
+the processes. Left at their defaults, each worker would start a thread per core: workers x cores
+threads on the cores, and C-SJO's many small tensor operations wait on each other (two 2-thread
+workers on 2 cores: 2.4 to 3.4 s per isolated `pcr+csjo` plan, against 1.8 to 2.9 s with one thread
+each). A fixed count, not cores / workers, also keeps a learned policy's floats (which can change
+with torch's thread count) the same whatever `--workers` is and whichever machine runs it."""
 
 
 class WorkerStartError(GraspbenchError):
@@ -95,11 +99,12 @@ class WorkerPool(Generic[J, R]):
         parent, child = self._ctx.Pipe(duplex=True)
         process = self._ctx.Process(
             target=worker.serve,
-            args=(child, self._factory, self._payload, os.getpid(), threads_per_worker(self._workers)),
+            args=(child, self._factory, self._payload, os.getpid()),
             name="graspbench-worker",
             daemon=True,
         )
-        process.start()
+        with worker.math_threads(WORKER_MATH_THREADS):
+            process.start()
         child.close()
         return _Slot(process, parent)
 

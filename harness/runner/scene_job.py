@@ -23,7 +23,7 @@ from harness.execution.outcome import Cause, GraspOutcome
 from harness.protocols.stop_rules import stop_rule
 from harness.protocols.task import SceneTask
 from harness.scene.spec import SceneAsset, SceneSpec
-from harness.store import TARGET_HULL_INFLATION, TrialRecord
+from harness.store import EXECUTED_RANK, TARGET_HULL_INFLATION, TrialRecord
 from policies.base import Policy, reset_policy
 from policies.grasp import Grasp
 from policies.gripper import ROBOTIQ_2F85
@@ -177,8 +177,8 @@ class JobRunner:
             started = time.time()
             t0 = time.perf_counter()
             grasp, problem, candidates = self._plan(obs, rng)
-            grasp = executable(grasp, candidates, env)
             planned = time.perf_counter()
+            grasp, rank = executable(grasp, candidates, env)
             if recorder is not None:
                 recorder.start_attempt(attempt, obs, candidates, env.camera_rgb())
                 if problem is None:
@@ -204,7 +204,9 @@ class JobRunner:
             stop = terminated or truncated or rule.scene_over(outcome.cause, failures)
             wall = {"policy": planned - t0, "total": time.perf_counter() - t0}
             flag = self._inflated.get(outcome.target or "")
-            extra = None if flag is None else {TARGET_HULL_INFLATION: flag}
+            extra = ({} if flag is None else {TARGET_HULL_INFLATION: flag}) | (
+                {EXECUTED_RANK: rank} if rank else {}
+            )
             records.append(
                 trial_record(
                     self.settings, task, attempt, grasp, outcome, started, wall, scene_done=stop, extra=extra
@@ -237,12 +239,13 @@ class JobRunner:
             env.close()
 
 
-def executable(best: Grasp | None, candidates: Sequence[Grasp], env: GraspEnv) -> Grasp | None:
-    """The first of the policy's ranked grasps the cell can execute: inside the action space (the
-    workspace box, the stroke, the depth range). A policy that knows nothing of the workspace, as
-    a learned detector, would otherwise propose the same unreachable grasp attempt after attempt;
-    a real cell filters its candidates the same way. With none inside, the best is sent as it is
-    and ends as `invalid_action`."""
+def executable(best: Grasp | None, candidates: Sequence[Grasp], env: GraspEnv) -> tuple[Grasp | None, int]:
+    """(grasp, its rank) of the first of the policy's ranked grasps the cell can execute: inside
+    the action space (the workspace box, the stroke, the depth range). A policy that knows nothing
+    of the workspace, as a learned detector, would otherwise propose the same unreachable grasp
+    attempt after attempt; a real cell filters its candidates the same way. With none inside, the
+    best is sent as it is (rank 0) and ends as `invalid_action`."""
     if best is None or env.encodes_grasp(best.as_vector()):
-        return best
-    return next((g for g in candidates if env.encodes_grasp(g.as_vector())), best)
+        return best, 0
+    rank = next((i for i, g in enumerate(candidates) if env.encodes_grasp(g.as_vector())), None)
+    return (best, 0) if rank is None else (candidates[rank], rank)

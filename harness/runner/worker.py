@@ -13,6 +13,8 @@ import signal
 import threading
 import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -32,15 +34,17 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
-def limit_threads(threads: int) -> None:
-    """Cap this process's math-library threads at `threads` (the user's own settings win).
-
-    Each worker would otherwise start one thread per core, so workers x cores threads share the
-    cores, and the many small tensor operations of C-SJO's 300 steps wait on each other (two
-    2-thread workers on 2 cores: 2.4 to 3.4 s per isolated `pcr+csjo` plan, against 1.8 to 2.9 s
-    with one thread each). Called before anything loads those libraries."""
-    for name in THREAD_VARIABLES:
-        os.environ.setdefault(name, str(threads))
+@contextmanager
+def math_threads(threads: int) -> Iterator[None]:
+    """Within the block, THREAD_VARIABLES default to `threads` (a user's own setting wins), so a
+    process started inside it has them from its first instruction; restored on exit."""
+    missing = [name for name in THREAD_VARIABLES if name not in os.environ]
+    os.environ.update({name: str(threads) for name in missing})
+    try:
+        yield
+    finally:
+        for name in missing:
+            os.environ.pop(name, None)
 
 
 def _build(factory: str, payload: bytes) -> Any:
@@ -49,12 +53,10 @@ def _build(factory: str, payload: bytes) -> Any:
     return build(pickle.loads(payload))
 
 
-def serve(conn: Connection, factory: str, payload: bytes, parent_pid: int, threads: int = 1) -> None:
-    """Answer ("job", j) with ("result", runner.run(j)) until ("stop", None) or the pipe closes;
-    `threads` caps the math libraries' threads (`limit_threads`)."""
+def serve(conn: Connection, factory: str, payload: bytes, parent_pid: int) -> None:
+    """Answer ("job", j) with ("result", runner.run(j)) until ("stop", None) or the pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
-    limit_threads(threads)
     configure_gl()
     try:
         runner = _build(factory, payload)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.runner.pool import WorkerPool, WorkerStartError, threads_per_worker
+from harness.runner.pool import WORKER_MATH_THREADS, WorkerPool, WorkerStartError
 
 HERE = Path(__file__).resolve().parent
 FACTORY = "pool_jobs:make"
@@ -59,15 +59,16 @@ def test_close_stops_busy_workers() -> None:
             os.kill(pid, 0)
 
 
-def test_workers_share_the_cores_out_for_math_libraries(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Two workers on two cores get one math thread each (oversubscription slows torch badly);
-    a user's own OMP_NUM_THREADS wins."""
+def test_workers_start_with_one_math_thread_whatever_their_number(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each worker's OpenMP threads are fixed (oversubscription slows torch; a count that followed
+    --workers could change a learned policy's floats), a user's own OMP_NUM_THREADS wins, and the
+    parent's environment is left as it was."""
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
-    assert threads_per_worker(1) == (os.cpu_count() or 1)
-    assert threads_per_worker(10_000) == 1
-    with WorkerPool(2, FACTORY, "ok") as pool:
-        seen = {f.result[0] for f in pool.run([-3, -3]) if f.result}
-    assert seen == {threads_per_worker(2)}
+    for workers in (1, 2):
+        with WorkerPool(workers, FACTORY, "ok") as pool:
+            seen = {f.result[0] for f in pool.run([-3] * workers) if f.result}
+        assert seen == {WORKER_MATH_THREADS} == {1}
+    assert "OMP_NUM_THREADS" not in os.environ
     monkeypatch.setenv("OMP_NUM_THREADS", "3")
     with WorkerPool(1, FACTORY, "ok") as pool:
         assert [f.result[0] for f in pool.run([-3]) if f.result] == [3]

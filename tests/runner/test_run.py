@@ -16,7 +16,7 @@ from runner_setup import PATHS, essence, run_config
 from harness.protocols.protocols import ProtocolScale
 from harness.runner import run as run_module
 from harness.runner.run import STORE_FILE, run
-from harness.store import RunConfigMismatch, TrialStore
+from harness.store import EXECUTED_RANK, RunConfigMismatch, TrialStore
 
 
 @pytest.mark.slow
@@ -86,6 +86,9 @@ def test_the_best_grasp_the_cell_can_execute_is_the_one_executed(tmp_path: Path)
         only = s.records("runner_policies:OnlyOffWorkspace")
     assert len(skipped) == 3 and not any(r.outcome.cause.value == "invalid_action" for r in skipped)
     assert all(r.grasp is not None and max(abs(v) for v in r.grasp[13:16]) < 5 for r in skipped)
+    assert all(r.extra[EXECUTED_RANK] == 1 for r in skipped) and not any(
+        EXECUTED_RANK in r.extra for r in only
+    )
     assert [r.outcome.cause.value for r in only] == ["invalid_action"] * 3
 
 

@@ -30,10 +30,10 @@ import trimesh
 from harness.assets.procedural.families import FAMILIES, family_names, get_family
 from harness.assets.procedural.family import PARAM_DECIMALS, Family
 from harness.assets.procedural.stroke_fit import (
-    RULE_VERSION,
     StrokeFit,
     load_memo,
     memo_key,
+    selection_version,
     store_memo,
     stroke_fit,
 )
@@ -212,10 +212,15 @@ def _spread(
     raise ConfigError(f"cannot pick {count} objects from a set of {len(specs)}: only {len(picked)} qualify")
 
 
+def stroke_memo_key(spec: ObjectSpec) -> str:
+    """The memo key of a spec's verdict: its geometry (family, source version, parameters) only."""
+    return memo_key({"family": spec.family, "source": source_version(spec), "params": spec.params_dict()})
+
+
 def fits_stroke(spec: ObjectSpec, memo_dir: Path | None = None) -> StrokeFit:
     """`stroke_fit` of the spec's mesh, read from or written to `memo_dir` when given (a verdict
     takes about 0.3 s; the asset cache keeps them so a run does not redo them)."""
-    key = memo_key(spec.to_json())
+    key = stroke_memo_key(spec)
     cached = load_memo(memo_dir, key) if memo_dir is not None else None
     if cached is not None:
         return cached
@@ -265,7 +270,7 @@ def manifest(name: str, seed: int = 0, *, memo_dir: Path | None = None) -> dict[
         "objects": [spec.to_json() for spec in procedural_set(name, seed, memo_dir=memo_dir)],
     }
     if name == "realworld":
-        data["selection"] = f"stroke_fit/{RULE_VERSION}"
+        data["selection"] = selection_version()
     return data
 
 

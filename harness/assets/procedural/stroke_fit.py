@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -52,6 +53,8 @@ POSES_CHECKED = 3
 POSE_SEPARATION_DEG = 15.0
 #: Bump when the rule changes what it decides: part of every memo's key.
 RULE_VERSION = "1"
+#: Memo files are read by everyone who shares the asset cache.
+MEMO_FILE_MODE = 0o644
 
 
 @dataclass(frozen=True)
@@ -123,12 +126,17 @@ def stroke_fit(mesh: trimesh.Trimesh) -> StrokeFit:
     return StrokeFit(tuple(counts))
 
 
-def memo_key(spec_json: dict[str, object]) -> str:
-    """Digest of an object spec, the rule version and trimesh's version (which samples the points)."""
-    text = json.dumps(
-        {"spec": spec_json, "rule": RULE_VERSION, "trimesh": trimesh.__version__}, sort_keys=True
-    )
-    return hashlib.sha256(text.encode()).hexdigest()[:32]
+def memo_key(geometry: dict[str, object]) -> str:
+    """Digest of what decides an object's mesh (family, its source version, parameters), the rule
+    version and trimesh's version (which samples the points): a verdict is reused only for the same
+    geometry judged the same way, whatever the object is named or which set it is in."""
+    payload = {"geometry": geometry, "rule": RULE_VERSION, "trimesh": trimesh.__version__}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:32]
+
+
+def selection_version() -> str:
+    """What a set drawn by this rule records: the rule and the trimesh that sampled the points."""
+    return f"stroke_fit/{RULE_VERSION} (trimesh {trimesh.__version__})"
 
 
 def load_memo(folder: Path, key: str) -> StrokeFit | None:
@@ -142,8 +150,15 @@ def load_memo(folder: Path, key: str) -> StrokeFit | None:
 
 
 def store_memo(folder: Path, key: str, fit: StrokeFit) -> None:
-    """Write a verdict atomically (a concurrent reader sees the whole file or none)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile("w", dir=folder, prefix=f".{key}.", suffix=".tmp", delete=False) as tmp:
-        tmp.write(json.dumps(asdict(fit)))
-    Path(tmp.name).replace(folder / f"{key}.json")
+    """Write a verdict atomically (a concurrent reader sees the whole file or none), readable by
+    everyone sharing the cache; a write that fails is skipped (the memo is only a shortcut)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(
+            "w", dir=folder, prefix=f".{key}.", suffix=".tmp", delete=False
+        ) as tmp:
+            tmp.write(json.dumps(asdict(fit)))
+        os.chmod(tmp.name, MEMO_FILE_MODE)
+        Path(tmp.name).replace(folder / f"{key}.json")
+    except OSError:
+        return

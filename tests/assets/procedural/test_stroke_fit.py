@@ -8,20 +8,21 @@ import numpy as np
 import pytest
 import trimesh
 
-from harness.assets.procedural.sets import fits_stroke, procedural_set
+from harness.assets.procedural.sets import fits_stroke, procedural_set, stroke_memo_key
 from harness.assets.procedural.stroke_fit import (
     PINCH_MAX_WIDTH_M,
     POSES_CHECKED,
     StrokeFit,
     load_memo,
-    memo_key,
     store_memo,
     stroke_fit,
 )
 from harness.protocols.protocols import ISOLATED_POSES_PER_OBJECT
 
 
-def test_checks_the_poses_the_isolated_protocol_uses() -> None:
+def test_checks_as_many_poses_as_the_isolated_protocol_uses() -> None:
+    """The rule judges trimesh's analytic resting poses; the protocol rests objects in the
+    MuJoCo-confirmed ones (harness.assets.stable_poses), the same candidates, most probable first."""
     assert POSES_CHECKED == ISOLATED_POSES_PER_OBJECT
 
 
@@ -61,7 +62,7 @@ def test_verdict_is_deterministic() -> None:
 
 def test_memo_round_trip_and_a_corrupt_memo_is_recomputed(tmp_path: Path) -> None:
     spec = procedural_set("similar", 0)[0]
-    key = memo_key(spec.to_json())
+    key = stroke_memo_key(spec)
     assert load_memo(tmp_path, key) is None
     fresh = fits_stroke(spec, tmp_path)
     assert load_memo(tmp_path, key) == fresh == fits_stroke(spec)
