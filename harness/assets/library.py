@@ -8,9 +8,7 @@ mesh's path, its content digest and its options, so a moved or edited file is no
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -24,6 +22,7 @@ from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.load import MESH_SUFFIXES
 from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, build_asset
 from harness.assets.procedural.sets import SET_NAMES, procedural_set, source_version
+from harness.atomic_file import write_text_atomic
 from harness.errors import AssetError, ConfigError
 
 MANIFEST_VERSION = 1
@@ -138,10 +137,7 @@ def record_import(
         "set": set_name,
         "objects": sorted(objects.values(), key=_by_name),
     }
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{set_name}-", suffix=".json")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(manifest, fh, indent=1)
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(manifest, indent=1))
     return path
 
 

@@ -37,6 +37,8 @@ REST_DURATION_S = 0.1
 CHECK_INTERVAL_S = 0.01
 # A drop is confirmed if the object-frame down direction moved less than this.
 DOWN_TOLERANCE_DEG = 10.0
+# Poses whose object-frame down directions are closer than this are one pose.
+POSE_SEPARATION_DEG = 15.0
 # At most this many drops per object (analytic candidates plus poses they rolled into).
 MAX_CANDIDATES_TRIED = 12
 _WORLD_DOWN = np.array([0.0, 0.0, -1.0])
@@ -235,6 +237,15 @@ def _check_com_inside(mesh: trimesh.Trimesh, com: np.ndarray, source: str) -> No
         )
 
 
+def analytic_poses(mesh: trimesh.Trimesh, com: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """trimesh's quasi-static resting poses: (rotation (3, 3) object -> world, probability), most
+    probable first; deterministic (no sampling noise)."""
+    transforms, probs = trimesh.poses.compute_stable_poses(
+        mesh, center_mass=com, n_samples=1, sigma=0.0, seed=0
+    )
+    return [(np.asarray(tf[:3, :3], dtype=np.float64), float(probs[i])) for i, tf in enumerate(transforms)]
+
+
 def find_stable_poses(
     mesh: trimesh.Trimesh,
     hulls: Sequence[tuple[np.ndarray, np.ndarray]],
@@ -242,7 +253,7 @@ def find_stable_poses(
     *,
     source: str,
     max_poses: int = 5,
-    min_separation_deg: float = 15.0,
+    min_separation_deg: float = POSE_SEPARATION_DEG,
     options: SimOptions | None = None,
 ) -> tuple[StablePose, ...]:
     """Up to `max_poses` MuJoCo-confirmed resting poses, most probable first.
@@ -257,12 +268,7 @@ def find_stable_poses(
     started = time.perf_counter()
     com = np.asarray(physics.com_m, dtype=np.float64)
     _check_com_inside(mesh, com, source)
-    transforms, probs = trimesh.poses.compute_stable_poses(
-        mesh, center_mass=com, n_samples=1, sigma=0.0, seed=0
-    )
-    analytic = [
-        (np.asarray(tf[:3, :3], dtype=np.float64), float(probs[i])) for i, tf in enumerate(transforms)
-    ]
+    analytic = analytic_poses(mesh, com)
     downs = [r.T @ _WORLD_DOWN for r, _ in analytic]
     dropper = _Dropper(hulls, physics, options or SimOptions(), source)
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +12,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache, default_cache_root
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
+from harness.atomic_file import write_text_atomic
 from harness.datagen.generate import DatagenConfig, scene_path
 from harness.datagen.plan import SceneRecipe
 from harness.errors import ConfigError
@@ -66,9 +66,7 @@ def split_assets(out: Path, cache: AssetCache) -> dict[str, ObjectAsset]:
 
 
 def _write_json(path: Path, value: dict[str, Any]) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(value, indent=1))
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(value, indent=1))
 
 
 def run_split(

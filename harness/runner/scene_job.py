@@ -204,9 +204,9 @@ class JobRunner:
             stop = terminated or truncated or rule.scene_over(outcome.cause, failures)
             wall = {"policy": planned - t0, "total": time.perf_counter() - t0}
             flag = self._inflated.get(outcome.target or "")
-            extra = ({} if flag is None else {TARGET_HULL_INFLATION: flag}) | (
-                {EXECUTED_RANK: rank} if rank else {}
-            )
+            extra: dict[str, object] = {} if flag is None else {TARGET_HULL_INFLATION: flag}
+            if rank:
+                extra[EXECUTED_RANK] = rank
             records.append(
                 trial_record(
                     self.settings, task, attempt, grasp, outcome, started, wall, scene_done=stop, extra=extra

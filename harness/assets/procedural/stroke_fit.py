@@ -22,8 +22,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -32,6 +30,8 @@ import trimesh
 from scipy.spatial import KDTree
 
 from harness.assets.sdf import sample_surface
+from harness.assets.stable_poses import POSE_SEPARATION_DEG, analytic_poses
+from harness.atomic_file import write_text_atomic
 from policies.cloud import TABLE_CLEARANCE_M
 from policies.grasp import MAX_GRASP_WIDTH_M
 
@@ -49,8 +49,6 @@ SURFACE_SAMPLES = 1000
 SAMPLE_SEED = 0
 #: The isolated protocol rests each object in its first ISOLATED_POSES_PER_OBJECT (3) poses.
 POSES_CHECKED = 3
-#: Resting poses closer than this (object-frame down directions) are one pose, as stable_poses has it.
-POSE_SEPARATION_DEG = 15.0
 #: Bump when the rule changes what it decides: part of every memo's key.
 RULE_VERSION = "1"
 #: Memo files are read by everyone who shares the asset cache.
@@ -90,14 +88,10 @@ def _antipodal_pairs(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray, np.
 
 def _resting_rotations(mesh: trimesh.Trimesh) -> list[np.ndarray]:
     """The POSES_CHECKED most probable distinct resting rotations (3, 3), object -> world."""
-    transforms, _ = trimesh.poses.compute_stable_poses(
-        mesh, center_mass=mesh.center_mass, n_samples=1, sigma=0.0, seed=0
-    )
     rotations: list[np.ndarray] = []
     downs: list[np.ndarray] = []
     cos_sep = math.cos(math.radians(POSE_SEPARATION_DEG))
-    for transform in transforms:
-        rotation = np.asarray(transform[:3, :3], dtype=np.float64)
+    for rotation, _ in analytic_poses(mesh, np.asarray(mesh.center_mass, dtype=np.float64)):
         down = rotation.T @ np.array([0.0, 0.0, -1.0])
         if all(float(down @ d) < cos_sep for d in downs):
             rotations.append(rotation)
@@ -154,11 +148,6 @@ def store_memo(folder: Path, key: str, fit: StrokeFit) -> None:
     everyone sharing the cache; a write that fails is skipped (the memo is only a shortcut)."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(
-            "w", dir=folder, prefix=f".{key}.", suffix=".tmp", delete=False
-        ) as tmp:
-            tmp.write(json.dumps(asdict(fit)))
-        os.chmod(tmp.name, MEMO_FILE_MODE)
-        Path(tmp.name).replace(folder / f"{key}.json")
+        write_text_atomic(folder / f"{key}.json", json.dumps(asdict(fit)), MEMO_FILE_MODE)
     except OSError:
         return
