@@ -4,7 +4,10 @@ The scene is the target's: 25 grasps (5 objects x 5), each on 256 surface points
 five boxes of 6 x 4 x 4 cm in a row. The networks' weights do not change the cost (the accept rule
 aside, every step is the same work), so untrained ContactNet and ScoreNet with a fixed seed are
 timed. For each thread count: a warm-up, then `--repeats` timed
-refinements, and one profiled refinement whose top functions say where the time goes.
+refinements, and one profiled refinement whose top functions say where the time goes. The shares
+of the two networks are measured by subtraction: the same refinement with ScoreNet, then
+ContactNet's per-step maps, replaced by a constant of the same shape (what remains is the gripper
+points, the contact maps and their losses, Adam and autograd's bookkeeping).
 
 Run:  python -m benchmarks.csjo_refine [--repeats 3] [--threads 1 2] [--conditions TEXT]
 """
@@ -63,6 +66,17 @@ def _refine(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> flo
     return time.perf_counter() - start
 
 
+def _without(part: str) -> Refiner:
+    """A refiner whose ScoreNet (`part` "scorenet") or ContactNet maps ("contactnet") cost nothing."""
+    refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
+    if part == "scorenet":
+        refiner.scorenet = lambda points, valid, t, rotation, width, depth, gripper: 0.0 * width  # type: ignore[assignment]
+    else:
+        zeros = torch.zeros(GRASPS, POINTS)
+        refiner.contactnet.maps_projected = lambda projected, centre, gripper: (zeros, zeros)  # type: ignore[method-assign]
+    return refiner
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -86,10 +100,18 @@ def main() -> None:
         text = io.StringIO()
         pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(8)
         median = statistics.median(times)
+        without = {}
+        for part in ("scorenet", "contactnet"):
+            stubbed = _without(part)
+            _refine(stubbed, grasps, points)
+            without[part] = statistics.median(_refine(stubbed, grasps, points) for _ in range(args.repeats))
         rows[str(threads)] = {
             "median_s": round(median, 3),
             "all_s": [round(t, 3) for t in times],
             "within_2s": median < 2.0,
+            "scorenet_s": round(median - without["scorenet"], 3),
+            "contactnet_maps_s": round(median - without["contactnet"], 3),
+            "rest_s": round(without["scorenet"] + without["contactnet"] - median, 3),
             "profile": text.getvalue().splitlines()[-14:],
         }
         print(threads, "threads:", rows[str(threads)]["median_s"], "s", flush=True)
