@@ -59,14 +59,19 @@ def grasp_arrays(grasps: Sequence[Grasp]) -> GraspArrays:
 
 
 def stored_observation(scene: dict[str, np.ndarray], table_top_z: float) -> dict[str, np.ndarray]:
-    """The policy's view of a stored scene: cloud, normals, mask and table height (float32)."""
+    """The policy's view of a stored scene: cloud, normals, mask and table height (float32), and
+    where the scene stores them, the points' instances (the generator's labels from the true
+    meshes, -1 for the table; what a GT-mask policy such as `pcr+csjo` reads)."""
     cloud = scene["cloud_m"].astype(np.float32)
-    return {
+    observation = {
         keys.CLOUD: cloud,
         keys.NORMALS: scene["normals"].astype(np.float32),
         keys.CLOUD_MASK: np.ones(len(cloud), np.bool_),
         keys.TABLE_TOP_Z: np.array([table_top_z], np.float32),
     }
+    if "instance" in scene:
+        observation[keys.CLOUD_INSTANCE] = scene["instance"].astype(np.int32)
+    return observation
 
 
 def evaluate_split(
@@ -83,7 +88,7 @@ def evaluate_split(
     for path in files:
         index = int(path.stem.split("_")[1])
         with np.load(path) as npz:
-            stored = {k: npz[k] for k in ("cloud_m", "normals", "scene_json")}
+            stored = {k: npz[k] for k in ("cloud_m", "normals", "scene_json", "instance") if k in npz}
         scene = SceneSpec.from_json(json.loads(str(stored["scene_json"])))
         missing = sorted({o.asset for o in scene.objects} - set(assets))
         if missing:

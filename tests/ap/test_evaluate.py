@@ -5,11 +5,13 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from harness.ap.evaluate import evaluate_split, summarise
+from harness.ap.evaluate import evaluate_split, stored_observation, summarise
 from harness.datagen.generate import scene_path
 from harness.errors import ConfigError
+from policies import observation as keys
 from policies.registry import get_policy
 
 
@@ -30,3 +32,13 @@ def test_policies_get_both_protocols_per_scene_and_random_scores_near_zero(
     scene_path(out, 1).unlink()
     with pytest.raises(ConfigError, match=r"lacks 1 of its 2 scenes \(\[1\]\)"):
         evaluate_split(out, [get_policy("random")])
+
+
+def test_a_stored_scene_gives_a_gt_mask_policy_its_points_instances() -> None:
+    cloud = np.zeros((4, 3))
+    scene = {"cloud_m": cloud, "normals": cloud, "instance": np.array([-1, 0, 0, 2], np.int16)}
+    observation = stored_observation(scene, 0.7)
+    np.testing.assert_array_equal(observation[keys.CLOUD_INSTANCE], [-1, 0, 0, 2])
+    assert observation[keys.CLOUD_INSTANCE].dtype == np.int32
+    del scene["instance"]
+    assert keys.CLOUD_INSTANCE not in stored_observation(scene, 0.7)
