@@ -162,7 +162,7 @@ def observation_space(config: ObservationConfig, max_instances: int) -> spaces.D
 class Observer:
     """Observes one compiled scene whose spec went through `prepare_spec` with the same config.
 
-    Owns its renderers (GL contexts): create it in the process that renders, `close()` it (or use
+    Owns its renderer (a GL context): create it in the process that renders, `close()` it (or use
     `with`) before dropping the model.
     """
 
@@ -176,10 +176,7 @@ class Observer:
         """`instance_ids` maps object body names to the ids written into `segmentation`."""
         self.model, self.config, self.cell = model, config, cell
         w, h = config.intrinsics.width, config.intrinsics.height
-        self._camera = DepthCamera(model, w, h)
-        self._sweep = (
-            DepthCamera(model, w, h, geom_groups=SWEEP_GEOM_GROUPS) if config.mode == "fused" else None
-        )
+        self._camera = DepthCamera(model, w, h)  # the sweep views too, with their own geom groups
         self._lookup = instance_lookup(model, instance_ids)
         self._noise = get_noise_model(config.noise)
         self.intrinsics = self._camera.intrinsics(OBSERVATION_CAMERA)
@@ -198,7 +195,7 @@ class Observer:
         """
         cfg = self.config
         pose = CameraPose.from_data(self.model, data, OBSERVATION_CAMERA)
-        depth = self._noisy_depth(self._camera, data, None, rng)
+        depth = self._noisy_depth(data, None, rng)
         obs: dict[str, np.ndarray] = {
             keys.DEPTH: depth,
             keys.INTRINSICS: self.intrinsics.matrix.astype(np.float32),
@@ -231,9 +228,14 @@ class Observer:
         return self._camera.render_rgb(data, OBSERVATION_CAMERA)
 
     def _noisy_depth(
-        self, camera: DepthCamera, data: mujoco.MjData, pose: CameraPose | None, rng: np.random.Generator
+        self,
+        data: mujoco.MjData,
+        pose: CameraPose | None,
+        rng: np.random.Generator,
+        geom_groups: tuple[int, ...] | None = None,
     ) -> np.ndarray:
-        depth = self._noise.apply(camera.render_depth(data, OBSERVATION_CAMERA, pose), rng)
+        clean = self._camera.render_depth(data, OBSERVATION_CAMERA, pose, geom_groups=geom_groups)
+        depth = self._noise.apply(clean, rng)
         return np.minimum(depth, np.float32(self.config.far_m))  # noise may not leave the space
 
     def _single_cloud(self, depth: np.ndarray, pose: CameraPose) -> PointCloud:
@@ -245,13 +247,14 @@ class Observer:
     ) -> PointCloud:
         """The TSDF surface of the sweep views; with `views`, each view's depth and segmentation
         are appended to it (rendering them draws nothing from `rng`)."""
-        assert self._sweep is not None
         volume = TSDFVolume(self._crop_lo, self._crop_hi - self._crop_lo, self.config.tsdf_voxel_m)
         for pose in self._sweep_poses:
-            depth = self._noisy_depth(self._sweep, data, pose, rng)
+            depth = self._noisy_depth(data, pose, rng, SWEEP_GEOM_GROUPS)
             volume.integrate(depth, self.intrinsics, pose)
             if views is not None:
-                seg = self._sweep.render_instances(data, OBSERVATION_CAMERA, self._lookup, pose)
+                seg = self._camera.render_instances(
+                    data, OBSERVATION_CAMERA, self._lookup, pose, geom_groups=SWEEP_GEOM_GROUPS
+                )
                 views.append(LabelledView(pose, depth, seg))
         return voxel_downsample(volume.extract_cloud(), self.config.cloud_voxel_m)
 
@@ -270,10 +273,8 @@ class Observer:
         return points, normals, mask
 
     def close(self) -> None:
-        """Free the GL contexts (idempotent)."""
+        """Free the GL context (idempotent)."""
         self._camera.close()
-        if self._sweep is not None:
-            self._sweep.close()
 
     def __enter__(self) -> Observer:
         return self

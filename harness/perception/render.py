@@ -123,7 +123,10 @@ class DepthCamera:
     The GL context belongs to the process that first renders; using the object in another
     process (after fork) raises instead of touching a foreign context. Call `close()` (or use
     `with`) to free it. Every render can override the camera's pose with a `CameraPose`
-    (world-from-camera), which is how known wrist poses are rendered without editing the model.
+    (world-from-camera), which is how known wrist poses are rendered without editing the model,
+    and the geom groups it shows (`geom_groups`, default the camera's own), so views of one model
+    that show different groups share one renderer: creating one uploads every mesh of the model
+    (0.3 s with the UR10e's visual meshes).
     """
 
     def __init__(
@@ -146,10 +149,8 @@ class DepthCamera:
         self.width = width
         self.height = height
         self._max_geom = max_geom
-        self._option = mujoco.MjvOption()
-        self._option.geomgroup[:] = [int(g in geom_groups) for g in range(_NUM_GROUPS)]
-        self._option.sitegroup[:] = 0
-        self._option.tendongroup[:] = 0
+        self._groups = tuple(geom_groups)
+        self._options: dict[tuple[int, ...], mujoco.MjvOption] = {}
         self._renderer: mujoco.Renderer | None = None
         self._pid: int | None = None
         self._closed = False
@@ -175,25 +176,45 @@ class DepthCamera:
             )
         return self._renderer
 
-    def _update(self, data: mujoco.MjData, cid: int, pose: CameraPose | None) -> mujoco.Renderer:
+    def _option(self, geom_groups: Sequence[int] | None) -> mujoco.MjvOption:
+        """The visualisation options that show `geom_groups` (None: the camera's own) and no
+        sites or tendons."""
+        groups = self._groups if geom_groups is None else tuple(geom_groups)
+        if groups not in self._options:
+            option = mujoco.MjvOption()
+            option.geomgroup[:] = [int(g in groups) for g in range(_NUM_GROUPS)]
+            option.sitegroup[:] = 0
+            option.tendongroup[:] = 0
+            self._options[groups] = option
+        return self._options[groups]
+
+    def _update(
+        self, data: mujoco.MjData, cid: int, pose: CameraPose | None, geom_groups: Sequence[int] | None
+    ) -> mujoco.Renderer:
         renderer = self._get_renderer()
+        option = self._option(geom_groups)
         if pose is None:
-            renderer.update_scene(data, cid, self._option)
+            renderer.update_scene(data, cid, option)
             return renderer
         saved_pos, saved_mat = data.cam_xpos[cid].copy(), data.cam_xmat[cid].copy()
         try:
             data.cam_xpos[cid] = pose.position_m
             data.cam_xmat[cid] = pose.mujoco_xmat().ravel()
-            renderer.update_scene(data, cid, self._option)
+            renderer.update_scene(data, cid, option)
         finally:
             data.cam_xpos[cid], data.cam_xmat[cid] = saved_pos, saved_mat
         return renderer
 
     def render_depth(
-        self, data: mujoco.MjData, camera: int | str, pose: CameraPose | None = None
+        self,
+        data: mujoco.MjData,
+        camera: int | str,
+        pose: CameraPose | None = None,
+        *,
+        geom_groups: Sequence[int] | None = None,
     ) -> np.ndarray:
         """Metric planar depth, shape (H, W), float32; background is `INVALID_DEPTH_M`."""
-        renderer = self._update(data, camera_id(self.model, camera), pose)
+        renderer = self._update(data, camera_id(self.model, camera), pose, geom_groups)
         renderer.enable_depth_rendering()
         depth = renderer.render()
         renderer.disable_depth_rendering()
@@ -202,7 +223,13 @@ class DepthCamera:
         return depth
 
     def render_instances(
-        self, data: mujoco.MjData, camera: int | str, lookup: np.ndarray, pose: CameraPose | None = None
+        self,
+        data: mujoco.MjData,
+        camera: int | str,
+        lookup: np.ndarray,
+        pose: CameraPose | None = None,
+        *,
+        geom_groups: Sequence[int] | None = None,
     ) -> np.ndarray:
         """Instance index per pixel, shape (H, W), int32; -1 for background and unmapped geoms.
 
@@ -210,7 +237,7 @@ class DepthCamera:
         """
         if lookup.shape != (self.model.ngeom,):
             raise ConfigError(f"lookup has shape {lookup.shape}; expected ({self.model.ngeom},)")
-        renderer = self._update(data, camera_id(self.model, camera), pose)
+        renderer = self._update(data, camera_id(self.model, camera), pose, geom_groups)
         renderer.enable_segmentation_rendering()
         seg = renderer.render()
         renderer.disable_segmentation_rendering()
@@ -224,7 +251,7 @@ class DepthCamera:
         self, data: mujoco.MjData, camera: int | str, pose: CameraPose | None = None, *, shadows: bool = False
     ) -> np.ndarray:
         """Colour image, shape (H, W, 3), uint8. Shadows are off by default: 7-15x faster on llvmpipe."""
-        renderer = self._update(data, camera_id(self.model, camera), pose)
+        renderer = self._update(data, camera_id(self.model, camera), pose, None)
         # Scene flags persist across renders, so set the flag both ways.
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(shadows)
         return renderer.render()

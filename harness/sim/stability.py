@@ -14,13 +14,16 @@ def check_stable(model: mujoco.MjModel, data: mujoco.MjData) -> str | None:
     `model` is accepted so callers can pass the pair they step; only `data` is read.
     """
     del model  # the state and counters live in data
+    state = (data.qpos, data.qvel, data.qacc)
+    if not data.warning.number.any() and all(np.isfinite(v).all() for v in state):
+        return None  # the healthy case, every step of every attempt, decided in four array reads
     reasons: list[str] = []
     for index in range(int(mujoco.mjtWarning.mjNWARNING)):
         stat = data.warning[index]
         if stat.number > 0:
             name = mujoco.mjtWarning(index).name
             reasons.append(f"{name} x{stat.number} (info {stat.lastinfo})")
-    for label, values in (("qpos", data.qpos), ("qvel", data.qvel), ("qacc", data.qacc)):
+    for label, values in zip(("qpos", "qvel", "qacc"), state, strict=True):
         if not np.all(np.isfinite(values)):
             reasons.append(f"non-finite {label}")
     return "; ".join(reasons) if reasons else None
