@@ -62,7 +62,10 @@ def configure_visual(
     """Fix the clip planes in metres and size the offscreen buffer, on `spec` before compile.
 
     Sets stat.extent = 1 so that znear/zfar are metres whatever the scene holds (the extent
-    otherwise also moves the clip planes). The offscreen buffer only grows, never shrinks.
+    otherwise also moves the clip planes). The offscreen buffer only grows, never shrinks, and is
+    not multisampled: resolving MuJoCo's default 4 samples cost a quarter of each depth render and
+    over a third of each segmentation render on llvmpipe, where depth and segmentation images
+    come out identical either way (the golden records did not move); colour loses its antialiasing.
     """
     if not 0.0 < near_m < far_m:
         raise ConfigError(f"clip planes near_m={near_m}, far_m={far_m} must satisfy 0 < near < far")
@@ -71,6 +74,7 @@ def configure_visual(
     spec.visual.map.zfar = far_m
     spec.visual.global_.offwidth = max(int(spec.visual.global_.offwidth), width)
     spec.visual.global_.offheight = max(int(spec.visual.global_.offheight), height)
+    spec.visual.quality.offsamples = 0
 
 
 def set_clip_planes(model: mujoco.MjModel, near_m: float, far_m: float) -> None:
