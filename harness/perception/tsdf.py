@@ -60,6 +60,8 @@ class TSDFVolume:
         axes = [(np.arange(n) + 0.5) * self.voxel_m + self.origin_m[i] for i, n in enumerate(self.shape)]
         grid = np.meshgrid(*axes, indexing="ij")
         self._centres = np.stack([g.ravel() for g in grid], axis=1).astype(np.float32)
+        self._offset = np.empty_like(self._centres)
+        self._camera_frame = np.empty_like(self._centres)
 
     @property
     def size_m(self) -> np.ndarray:
@@ -84,15 +86,20 @@ class TSDFVolume:
         if (w, h) != (intrinsics.width, intrinsics.height):
             raise ConfigError(f"depth is {w}x{h} but intrinsics are {intrinsics.width}x{intrinsics.height}")
         rot = pose.rotation.astype(np.float32)
-        pc = (self._centres - pose.position_m.astype(np.float32)) @ rot  # camera frame, (N, 3)
-        z = pc[:, 2]
-        front = np.flatnonzero(z > _MIN_VOXEL_Z_M)
-        zf = z[front]
-        u = np.floor(intrinsics.fx * pc[front, 0] / zf + intrinsics.cx).astype(np.int64)
-        v = np.floor(intrinsics.fy * pc[front, 1] / zf + intrinsics.cy).astype(np.int64)
-        inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-        idx, zf, u, v = front[inside], zf[inside], u[inside], v[inside]
-        d = np.asarray(depth_m, np.float32)[v, u]
+        # The camera frame coordinates (N, 3), written into buffers kept across views (fresh
+        # arrays this size cost more in page faults than the arithmetic).
+        offset = np.subtract(self._centres, pose.position_m.astype(np.float32), out=self._offset)
+        pc = np.matmul(offset, rot, out=self._camera_frame)
+        x, y, z = pc[:, 0], pc[:, 1], pc[:, 2]
+        # Every voxel is projected, those behind the camera too (their pixels are dropped with
+        # them): the same arithmetic per voxel as projecting only the ones in front, without
+        # gathering them first. Pixels are tested as floats, before the integer conversion.
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            uf = np.floor(intrinsics.fx * x / z + intrinsics.cx)
+            vf = np.floor(intrinsics.fy * y / z + intrinsics.cy)
+        idx = np.flatnonzero((z > _MIN_VOXEL_Z_M) & (uf >= 0) & (uf < w) & (vf >= 0) & (vf < h))
+        zf = z[idx]
+        d = np.asarray(depth_m, np.float32)[vf[idx].astype(np.int64), uf[idx].astype(np.int64)]
         ok = np.isfinite(d) & (d > INVALID_DEPTH_M)
         if max_depth_m is not None:
             ok &= d <= max_depth_m
