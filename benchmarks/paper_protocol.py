@@ -9,7 +9,8 @@ by about sqrt(5). It is `graspbench run --policies ... --trials T --scenes 10T -
 --resume`: trials are committed as they finish, so a killed run is continued by running this again
 with the same arguments. Writes benchmarks/results/paper_protocol_<set>_<T>x.md (the run's report:
 rates with intervals, paired tests against the first policy) and .json (command, wall time of
-this invocation, machine, outcome-deciding versions, summary).
+this invocation, machine, outcome-deciding versions, summary). Where the run holds both a detector
+X and X+csjo, the refinement's own effect is added: X+csjo paired with X on the same trials.
 """
 
 from __future__ import annotations
@@ -22,6 +23,10 @@ import time
 from pathlib import Path
 
 from benchmarks.machine import machine_info
+from harness.report.summary import compare_with_baseline
+from harness.report.tables import clutter_comparison_table, isolated_comparison_table, summarize_policy
+from harness.runner.run import STORE_FILE
+from harness.store import TrialStore
 from harness.versions import outcome_versions
 
 RESULTS = Path(__file__).parent / "results"
@@ -54,6 +59,32 @@ def run_args(
     ]
 
 
+def refinement_comparisons(store_path: Path, policies: list[str]) -> tuple[str, list[dict]]:
+    """(markdown, JSON rows) of every X+csjo paired with X, where both ran."""
+    pairs = [(f"{name}+csjo", name) for name in policies if f"{name}+csjo" in policies]
+    if not pairs:
+        return "", []
+    with TrialStore(store_path) as store:
+        records = {name: list(store.records(name)) for pair in pairs for name in pair}
+    isolated, clutter, rows = [], [], []
+    for refined, plain in pairs:
+        chosen = {plain: records[plain], refined: records[refined]}
+        summaries = [summarize_policy(name, recs) for name, recs in chosen.items()]
+        comparisons = compare_with_baseline(chosen, summaries)
+        isolated += comparisons.isolated
+        clutter += comparisons.clutter
+        rows += comparisons.to_json()["isolated"] + comparisons.to_json()["clutter"]
+    text = "\n".join([
+        "## C-SJO's own effect: each refined policy paired with its detector",
+        "",
+        isolated_comparison_table(isolated).strip(),
+        "",
+        clutter_comparison_table(clutter).strip(),
+        "",
+    ])  # fmt: skip
+    return text, rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -76,7 +107,8 @@ def main() -> None:
     stem = RESULTS / f"paper_protocol_{args.object_set}_{args.times}x"
     report = (out / "report.md").read_text()
     command = "graspbench " + " ".join(cli)
-    stem.with_suffix(".md").write_text(f"Command: `{command}`\n\n{report}")
+    extra, refinement_rows = refinement_comparisons(out / STORE_FILE, args.policies)
+    stem.with_suffix(".md").write_text(f"Command: `{command}`\n\n{report}" + (f"\n{extra}" if extra else ""))
     result = {
         "command": command,
         "wall_s_this_invocation": round(wall, 1),
@@ -84,6 +116,7 @@ def main() -> None:
         "versions": outcome_versions(),
         "conditions": args.conditions or "not stated",
         "summary": json.loads((out / "summary.json").read_text()),
+        "refinement_comparisons": refinement_rows,
     }
     stem.with_suffix(".json").write_text(json.dumps(result, indent=1))
     print(f"wrote {stem}.md and .json ({wall:.0f} s)")
