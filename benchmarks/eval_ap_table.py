@@ -22,6 +22,7 @@ from benchmarks.machine import machine_info
 from harness.ap.evaluate import EvalRow, evaluate_split, summarise
 from harness.ap.metrics import PROTOCOLS
 from harness.datagen.split import default_split_dir
+from policies.csjo.weights import NETS, shipped_path
 from policies.learned.card import with_results
 from policies.learned.policy import SHIPPED, weights_path
 from policies.registry import get_policy
@@ -103,28 +104,33 @@ def policy_names(by_split: dict[str, list[EvalRow]]) -> list[str]:
 
 
 def update_cards(report: str, policies: list[str]) -> None:
-    """Put each shipped detector's AP rows (and the command) into its model card's Results."""
+    """Put each shipped detector's AP rows (and the command) into its model card's Results, and
+    the C-SJO rows (every `+csjo` policy, and the detectors they refine) into the cards of
+    ContactNet and ScoreNet, which every one of those policies runs."""
     lines = report.splitlines()
     header = [i for i, line in enumerate(lines) if line.startswith("| split |")]
     if not header:
         return
     head = lines[header[0] : header[0] + 2]
+    rows = [line for line in lines[header[0] + 2 :] if line.startswith("|")]
     command = next(line for line in lines if line.startswith("Commands:"))
-    for name in policies:
-        if name not in SHIPPED:
-            continue
-        card = weights_path(name).with_suffix(".md")
+    intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
+    physics = (
+        "Physical trials under the paper's protocol at 5x its trials (`python -m "
+        "benchmarks.paper_protocol`): benchmarks/results/paper_protocol_realworld_5x*.md, "
+        "discussed in docs/detector.md and docs/csjo.md."
+    )
+    cards = {weights_path(name).with_suffix(".md"): [name] for name in policies if name in SHIPPED}
+    refined = [name for name in policies if "+csjo" in name]
+    if refined:
+        detectors = [name for name in SHIPPED if any(r.startswith(f"{name}+csjo") for r in refined)]
+        for net in NETS:
+            cards[shipped_path(net).with_suffix(".md")] = [*detectors, *refined]
+    for card, names in cards.items():
         if not card.is_file():
             continue
-        mine = [line for line in lines[header[0] + 2 :] if line.startswith("|") and f"| {name} |" in line]
-        intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
-        physics = (
-            "Physical trials under the paper's protocol at 5x its trials (`python -m "
-            "benchmarks.paper_protocol`): benchmarks/results/paper_protocol_realworld_5x*.md, "
-            "discussed in docs/detector.md."
-        )
-        results = [intro, "", *head, *mine, "", physics]
-        card.write_text(with_results(card.read_text(), results))
+        mine = [line for line in rows if line.split("|")[3].strip() in names]
+        card.write_text(with_results(card.read_text(), [intro, "", *head, *mine, "", physics]))
 
 
 if __name__ == "__main__":
