@@ -26,6 +26,8 @@ _CSJO_VARIANTS: Mapping[str, Mapping[str, Any]] = {
     "no-score": {"ablation": "no-score"},
     "euclidean": {"ablation": "euclidean"},
     "predicted-mask": {"mask": "predicted"},
+    # The control: the same detector, grasp choice and crops, no step taken (isolates the refinement).
+    "unrefined": {"iterations": 0},
 }
 # Built-in name -> (module, policy class, config class, default options); resolved lazily. The
 # learned ones are the same detector with the shipped weights of that name, refined by C-SJO for

@@ -17,7 +17,8 @@ from policies.random_policy import RandomPolicy, RandomPolicyConfig
 from policies.registry import ENTRY_POINT_GROUP, available_policies, get_policy
 
 BUILT_INS = ("antipodal", "baseline", "baseline+csjo", "pcr", "pcr+csjo", "pcr+csjo-euclidean",
-             "pcr+csjo-no-contact", "pcr+csjo-no-score", "pcr+csjo-predicted-mask", "random")  # fmt: skip
+             "pcr+csjo-no-contact", "pcr+csjo-no-score", "pcr+csjo-predicted-mask", "pcr+csjo-unrefined",
+             "random")  # fmt: skip
 
 
 def _fake_plugins(monkeypatch: pytest.MonkeyPatch, **targets: str) -> None:

@@ -96,3 +96,17 @@ def test_missing_masks_and_weights_are_clear_errors(
     monkeypatch.setattr(csjo_weights, "shipped_path", lambda net: tmp_path / "none" / f"{net}.pt")
     with pytest.raises(WeightsError, match=r"train contactnet --out runs/contactnet.*train ship"):
         get_policy("pcr+csjo", detector=files["detector"])
+
+
+def test_the_unrefined_control_returns_the_chosen_grasps_as_the_detector_made_them(
+    files: dict[str, str],
+) -> None:
+    policy = get_policy("pcr+csjo-unrefined", detector=files["detector"], contactnet=files["contactnet"],
+                        scorenet=files["scorenet"])  # fmt: skip
+    grasps = policy.plan(_observation(), np.random.default_rng(0))
+    detector, refined = plan_stages(policy)
+    assert grasps and refined.accepted is not None and not any(refined.accepted)
+    for before, after in zip(detector.grasps, refined.grasps, strict=True):
+        np.testing.assert_allclose(after.translation, before.translation, atol=1e-6)
+        np.testing.assert_allclose(after.rotation, before.rotation, atol=1e-5)
+        assert abs(after.width_m - before.width_m) < 1e-6
