@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 from pathlib import Path
 
 from benchmarks.machine import machine_info
@@ -83,6 +84,9 @@ def main() -> None:
     )
     args = parser.parse_args()
     policies = [get_policy(name) for name in args.policies]
+    renamed = [f"{name} (named {p.name!r})" for name, p in zip(args.policies, policies, strict=True) if p.name != name]
+    if renamed:  # rows are stored and kept (--add) by the policy's own name
+        sys.exit(f"these policies name themselves differently, so their rows would mix: {', '.join(renamed)}")
     by_split: dict[str, list[EvalRow]] = {}
     for split in args.splits:
         path = RESULTS / f"eval_ap_{split}.jsonl"

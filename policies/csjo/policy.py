@@ -93,7 +93,9 @@ class CsjoPolicy:
         self.refiner = Refiner(contactnet, scorenet, csjo, gripper)
         self.object_points = contactnet.config.object_points
         suffix = "" if c.ablation == "full" else f"-{c.ablation}"
-        self.name = f"{self.detector.name}+csjo{suffix}{'-predicted-mask' if c.mask == 'predicted' else ''}"
+        suffix += "-predicted-mask" if c.mask == "predicted" else ""
+        suffix += "-unrefined" if c.iterations == 0 else ""  # the control: results stored apart
+        self.name = f"{self.detector.name}+csjo{suffix}"
         self.last_stages: tuple[PlanStage, ...] = ()
 
     @property

@@ -103,6 +103,7 @@ def test_the_unrefined_control_returns_the_chosen_grasps_as_the_detector_made_th
 ) -> None:
     policy = get_policy("pcr+csjo-unrefined", detector=files["detector"], contactnet=files["contactnet"],
                         scorenet=files["scorenet"])  # fmt: skip
+    assert policy.name.endswith("+csjo-unrefined")  # its results are stored apart from the refined
     grasps = policy.plan(_observation(), np.random.default_rng(0))
     detector, refined = plan_stages(policy)
     assert grasps and refined.accepted is not None and not any(refined.accepted)
