@@ -84,7 +84,8 @@ def main() -> None:
     )
     args = parser.parse_args()
     policies = [get_policy(name) for name in args.policies]
-    renamed = [f"{name} (named {p.name!r})" for name, p in zip(args.policies, policies, strict=True) if p.name != name]
+    pairs = zip(args.policies, policies, strict=True)
+    renamed = [f"{name} (named {policy.name!r})" for name, policy in pairs if policy.name != name]
     if renamed:  # rows are stored and kept (--add) by the policy's own name
         sys.exit(f"these policies name themselves differently, so their rows would mix: {', '.join(renamed)}")
     by_split: dict[str, list[EvalRow]] = {}
