@@ -126,8 +126,9 @@ def update_cards(report: str, policies: list[str]) -> None:
         "discussed in docs/detector.md and docs/csjo.md."
     )
     cards = {weights_path(name).with_suffix(".md"): [name] for name in policies if name in SHIPPED}
-    refined = [name for name in policies if "+csjo" in name]
-    if refined:
+    if any("+csjo" in name for name in policies):  # the C-SJO cards show every C-SJO row kept
+        names = (line.split("|")[3].strip() for line in rows)
+        refined = list(dict.fromkeys(name for name in names if "+csjo" in name))
         detectors = [name for name in SHIPPED if any(r.startswith(f"{name}+csjo") for r in refined)]
         for net in NETS:
             cards[shipped_path(net).with_suffix(".md")] = [*detectors, *refined]
