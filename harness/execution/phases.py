@@ -39,6 +39,7 @@ from harness.execution.servos import (
     RobotServos,
     SimUnstable,
     check_box_geoms,
+    contact_masks,
     fingertip_plane_m,
     robot_contact,
     subtree_geoms,
@@ -143,7 +144,8 @@ class GraspExecutor(ABC):
         self._left = [model.geom(g).id for g in pads if "left" in g.rsplit("/", 1)[-1]]
         self._right = [model.geom(g).id for g in pads if "right" in g.rsplit("/", 1)[-1]]
         check_box_geoms(model, [*self._left, *self._right])
-        self._robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
+        robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
+        self._contact_masks = contact_masks(model, robot_geoms, self._body_instance)
         self.step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
         """Called after every `OBSERVER_EVERY_STEPS` physics steps (recordings); None: nothing."""
         self.phase_observer: Callable[[str, mujoco.MjData], None] | None = None
@@ -261,7 +263,7 @@ class GraspExecutor(ABC):
                 s = s * s * (3 - 2 * s)  # smoothstep: zero velocity at both ends
                 self.data.ctrl[self.servos.actuators] = start + s * (goal - start)
                 self._step()
-                if robot_contact(self.model, self.data, self._robot_geoms, self._body_instance, rule):
+                if robot_contact(self.data, *self._contact_masks, rule):
                     return True
             start = goal
         return False

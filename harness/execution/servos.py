@@ -76,30 +76,33 @@ def subtree_geoms(model: mujoco.MjModel, root: int) -> set[int]:
     return {g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in bodies}
 
 
-def robot_contact(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    robot_geoms: Collection[int],
-    object_bodies: Collection[int],
-    rule: ContactRule,
-) -> bool:
-    """Whether a contact between the robot and something else breaks `rule`.
+def contact_masks(
+    model: mujoco.MjModel, robot_geoms: Collection[int], object_bodies: Collection[int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """(robot, objects), each (ngeom,) bool: the robot's geoms, and the geoms of the object bodies,
+    the form `robot_contact` reads every physics step."""
+    robot = np.zeros(model.ngeom, bool)
+    robot[list(robot_geoms)] = True
+    return robot, np.isin(model.geom_bodyid, np.fromiter(object_bodies, int, len(object_bodies)))
 
-    ANY: every such contact does. NOT_OBJECTS: only contacts with non-object bodies (the table,
-    the pedestal) do; pushing an object is physics. NONE: nothing does.
+
+def robot_contact(data: mujoco.MjData, robot: np.ndarray, objects: np.ndarray, rule: ContactRule) -> bool:
+    """Whether a contact between the robot and something else breaks `rule`; `robot` and `objects`
+    from `contact_masks`.
+
+    ANY: every such contact does. NOT_OBJECTS: only contacts with non-object geoms (the table,
+    the pedestal) do; pushing an object is physics. NONE: nothing does. Read as arrays, not contact
+    by contact: a settled pile holds a few hundred contacts at every step.
     """
-    if rule is ContactRule.NONE:
+    if rule is ContactRule.NONE or data.ncon == 0:
         return False
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        g1, g2 = int(contact.geom1), int(contact.geom2)
-        r1, r2 = g1 in robot_geoms, g2 in robot_geoms
-        if r1 == r2:
-            continue
-        other = g2 if r1 else g1
-        if rule is ContactRule.ANY or int(model.geom_bodyid[other]) not in object_bodies:
-            return True
-    return False
+    pairs = data.contact.geom  # (ncon, 2)
+    mine = robot[pairs]
+    crossing = mine[:, 0] != mine[:, 1]
+    if rule is ContactRule.ANY or not crossing.any():
+        return bool(crossing.any())
+    other = np.where(mine[:, 0], pairs[:, 1], pairs[:, 0])[crossing]
+    return bool((~objects[other]).any())
 
 
 def check_box_geoms(model: mujoco.MjModel, geoms: Sequence[int]) -> None:
