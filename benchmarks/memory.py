@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -121,6 +122,7 @@ def main() -> None:
         samples.append(sample)
         time.sleep(SAMPLE_EVERY_S)
     reader.join(timeout=5)
+    shutil.rmtree(out.parent, ignore_errors=True)  # the trials are not the point; their memory is
     if proc.returncode != 0:
         sys.exit(f"graspbench run failed ({proc.returncode})")
     keys = ["main", *dict.fromkeys(slots.values())]
