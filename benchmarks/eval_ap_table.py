@@ -87,7 +87,10 @@ def main() -> None:
     pairs = zip(args.policies, policies, strict=True)
     renamed = [f"{name} (named {policy.name!r})" for name, policy in pairs if policy.name != name]
     if renamed:  # rows are stored and kept (--add) by the policy's own name
-        sys.exit(f"these policies name themselves differently, so their rows would mix: {', '.join(renamed)}")
+        sys.exit(
+            f"these policies name themselves differently, so their rows would mix: {', '.join(renamed)}; "
+            "ask for each by the name it gives itself, or give the variant a name of its own"
+        )
     by_split: dict[str, list[EvalRow]] = {}
     for split in args.splits:
         path = RESULTS / f"eval_ap_{split}.jsonl"

@@ -13,6 +13,7 @@ Run:  python -m benchmarks.memory [--trials 9] [--workers 2] [--conditions TEXT]
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import re
 import shutil
@@ -98,10 +99,12 @@ def main() -> None:
         text=True,
     )
     done = [0]
+    tail: collections.deque[str] = collections.deque(maxlen=20)  # what a failure printed last
 
     def read_progress() -> None:
         assert proc.stdout is not None
         for line in proc.stdout:
+            tail.append(line)
             if match := _PROGRESS.match(line):
                 done[0] = int(match.group(1))
 
@@ -122,9 +125,11 @@ def main() -> None:
         samples.append(sample)
         time.sleep(SAMPLE_EVERY_S)
     reader.join(timeout=5)
-    shutil.rmtree(out.parent, ignore_errors=True)  # the trials are not the point; their memory is
     if proc.returncode != 0:
-        sys.exit(f"graspbench run failed ({proc.returncode})")
+        sys.exit(
+            f"graspbench run failed ({proc.returncode}); it ended with:\n{''.join(tail)}run folder: {out}"
+        )
+    shutil.rmtree(out.parent, ignore_errors=True)  # the trials are not the point; their memory is
     keys = ["main", *dict.fromkeys(slots.values())]
     result = {
         "command": "graspbench " + " ".join(cli),

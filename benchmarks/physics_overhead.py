@@ -24,6 +24,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+from unittest import mock
 
 import mujoco
 import numpy as np
@@ -33,7 +34,7 @@ from harness.env.config import EnvConfig
 from harness.env.grasp_env import ClutterGraspEnv, GraspEnv, IsolatedGraspEnv
 from harness.execution.factory import make_executor
 from harness.execution.ik import ArmIK
-from harness.execution.phases import ExecutionConfig
+from harness.execution.phases import ExecutionConfig, GraspExecutor
 from harness.perception.observation import ObservationConfig
 from harness.scene.spec import SceneSpec
 from policies.antipodal import AntipodalPolicy
@@ -55,21 +56,20 @@ def _recorded_controls(
     model: mujoco.MjModel, start: mujoco.MjData, scene: SceneSpec, grasp: Grasp, config: ExecutionConfig,
     ik: Callable[[Any], ArmIK],
 ) -> list[np.ndarray]:  # fmt: skip
-    """The controls (nu,) of every physics step of the attempt from `start` (on a copy of it)."""
+    """The controls (nu,) of every physics step of the attempt from `start` (on a copy of it),
+    read by wrapping this one executor's step."""
     controls: list[np.ndarray] = []
-    real_step = mujoco.mj_step
-
-    def recording_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        controls.append(d.ctrl.copy())
-        real_step(m, d)
-
     data = copy.copy(start)
     executor = make_executor(model, data, scene, config, ik=ik)
-    mujoco.mj_step = recording_step  # this attempt only; the timed ones call MuJoCo's own
-    try:
+    assert isinstance(executor, GraspExecutor)  # both robots' executors step through it
+    step = executor._step
+
+    def recording_step() -> None:
+        controls.append(data.ctrl.copy())
+        step()
+
+    with mock.patch.object(executor, "_step", recording_step):
         executor.execute(grasp, None)
-    finally:
-        mujoco.mj_step = real_step
     return controls
 
 

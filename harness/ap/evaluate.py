@@ -88,7 +88,9 @@ def evaluate_split(
     for path in files:
         index = int(path.stem.split("_")[1])
         with np.load(path) as npz:
-            stored = {k: npz[k] for k in ("cloud_m", "normals", "scene_json", "instance") if k in npz}
+            stored = {k: npz[k] for k in ("cloud_m", "normals", "scene_json")}
+            if "instance" in npz:  # every generated scene has it; a GT-mask policy reads it
+                stored["instance"] = npz["instance"]
         scene = SceneSpec.from_json(json.loads(str(stored["scene_json"])))
         missing = sorted({o.asset for o in scene.objects} - set(assets))
         if missing:

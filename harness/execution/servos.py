@@ -96,13 +96,13 @@ def robot_contact(data: mujoco.MjData, robot: np.ndarray, objects: np.ndarray, r
     """
     if rule is ContactRule.NONE or data.ncon == 0:
         return False
-    pairs = data.contact.geom  # (ncon, 2)
-    mine = robot[pairs]
+    pairs = data.contact.geom  # (ncon, 2); -1 on a flex contact's side, neither robot nor object
+    mine = robot[pairs] & (pairs >= 0)
     crossing = mine[:, 0] != mine[:, 1]
     if rule is ContactRule.ANY or not crossing.any():
         return bool(crossing.any())
     other = np.where(mine[:, 0], pairs[:, 1], pairs[:, 0])[crossing]
-    return bool((~objects[other]).any())
+    return bool(((other < 0) | ~objects[other]).any())
 
 
 def check_box_geoms(model: mujoco.MjModel, geoms: Sequence[int]) -> None:

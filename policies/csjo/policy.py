@@ -78,6 +78,8 @@ class CsjoPolicy:
         self.config = c = config or CsjoPolicyConfig()
         if c.mask not in ("gt", "predicted"):
             raise PolicyError(f"unknown C-SJO mask {c.mask!r}; valid: gt, predicted")
+        if c.iterations < 0:
+            raise PolicyError(f"C-SJO iterations must be >= 0 (0: no refinement), got {c.iterations}")
         base = CsjoConfig.paper_text() if c.paper_text else CsjoConfig()
         try:
             csjo = replace(base.ablation(c.ablation), iterations=c.iterations, record_path=True)
@@ -94,7 +96,8 @@ class CsjoPolicy:
         self.object_points = contactnet.config.object_points
         suffix = "" if c.ablation == "full" else f"-{c.ablation}"
         suffix += "-predicted-mask" if c.mask == "predicted" else ""
-        suffix += "-unrefined" if c.iterations == 0 else ""  # the control: results stored apart
+        if c.iterations != CsjoPolicyConfig.iterations:  # results are stored by name: keep them apart
+            suffix += "-unrefined" if c.iterations == 0 else f"-{c.iterations}-steps"
         self.name = f"{self.detector.name}+csjo{suffix}"
         self.last_stages: tuple[PlanStage, ...] = ()
 
