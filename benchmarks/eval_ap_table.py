@@ -120,7 +120,8 @@ def update_cards(report: str, policies: list[str]) -> None:
     if not header:
         return
     head = lines[header[0] : header[0] + 2]
-    rows = [line for line in lines[header[0] + 2 :] if line.startswith("|")]
+    # (policy, row) of every table row: the policy is the row's third cell.
+    rows = [(line.split("|")[3].strip(), line) for line in lines[header[0] + 2 :] if line.startswith("|")]
     command = next(line for line in lines if line.startswith("Commands:"))
     intro = f"GraspNet AP (%) on the evaluation splits (benchmarks/results/eval_ap.md; {command}):"
     physics = (
@@ -130,15 +131,14 @@ def update_cards(report: str, policies: list[str]) -> None:
     )
     cards = {weights_path(name).with_suffix(".md"): [name] for name in policies if name in SHIPPED}
     if any("+csjo" in name for name in policies):  # the C-SJO cards show every C-SJO row kept
-        names = (line.split("|")[3].strip() for line in rows)
-        refined = list(dict.fromkeys(name for name in names if "+csjo" in name))
+        refined = list(dict.fromkeys(name for name, _ in rows if "+csjo" in name))
         detectors = [name for name in SHIPPED if any(r.startswith(f"{name}+csjo") for r in refined)]
         for net in NETS:
             cards[shipped_path(net).with_suffix(".md")] = [*detectors, *refined]
     for card, names in cards.items():
         if not card.is_file():
             continue
-        mine = [line for line in rows if line.split("|")[3].strip() in names]
+        mine = [line for name, line in rows if name in names]
         card.write_text(with_results(card.read_text(), [intro, "", *head, *mine, "", physics]))
 
 

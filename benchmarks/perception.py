@@ -94,11 +94,9 @@ def measure(repeats: int) -> dict[str, Any]:
     observer = Observer(model, obs_config, {o.instance: i for i, o in enumerate(scene.objects)}, scene.cell)
     poses = sweep_poses(obs_config, scene.cell)
     views = [camera.render_depth(data, OBSERVATION_CAMERA, p, geom_groups=SWEEP_GEOM_GROUPS) for p in poses]
-    lo = np.asarray(scene.cell.workspace_low_m) - obs_config.crop_margin_m
-    hi = np.asarray(scene.cell.workspace_high_m) + obs_config.crop_margin_m
 
     def fused_volume() -> TSDFVolume:
-        volume = TSDFVolume(lo, hi - lo, obs_config.tsdf_voxel_m)
+        volume = observer.empty_volume()
         for depth, pose in zip(views, poses, strict=True):
             volume.integrate(depth, observer.intrinsics, pose)
         return volume

@@ -247,7 +247,7 @@ class Observer:
     ) -> PointCloud:
         """The TSDF surface of the sweep views; with `views`, each view's depth and segmentation
         are appended to it (rendering them draws nothing from `rng`)."""
-        volume = TSDFVolume(self._crop_lo, self._crop_hi - self._crop_lo, self.config.tsdf_voxel_m)
+        volume = self.empty_volume()
         for pose in self._sweep_poses:
             depth = self._noisy_depth(data, pose, rng, SWEEP_GEOM_GROUPS)
             volume.integrate(depth, self.intrinsics, pose)
@@ -257,6 +257,11 @@ class Observer:
                 )
                 views.append(LabelledView(pose, depth, seg))
         return voxel_downsample(volume.extract_cloud(), self.config.cloud_voxel_m)
+
+    def empty_volume(self) -> TSDFVolume:
+        """An empty TSDF over the observed box (the workspace and the crop margin), as the sweep
+        views are fused into."""
+        return TSDFVolume(self._crop_lo, self._crop_hi - self._crop_lo, self.config.tsdf_voxel_m)
 
     def _fixed_size(self, cloud: PointCloud, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
         n = self.config.max_points
