@@ -55,7 +55,14 @@ class Run:
     objects: int | None = None
     """Use only the first N objects of the set (quick experiments)."""
     workers: int = 0
-    """Worker processes (0: all cores). Results do not depend on it."""
+    """Worker processes (0: all cores; with --executor ray, one per CPU of the cluster). Results do
+    not depend on it."""
+    executor: Literal["local", "ray"] = "local"
+    """Where scene jobs run: worker processes here, or Ray actors (pip install 'graspbench[ray]';
+    docs/cluster.md). The same records either way."""
+    address: str | None = None
+    """With --executor ray: the cluster to join ("auto": one `ray start` runs here; "ray://HOST:10001";
+    default: a local Ray instance for this run)."""
     robot: Literal["arm", "floating"] = "arm"
     """UR10e + 2F-85, or the floating 2F-85 (VGN-like)."""
     observation: Literal["single", "fused"] = "fused"
@@ -97,6 +104,8 @@ class Run:
             scale=ProtocolScale(repeats=self.trials, scenes=scenes),
             env=env,
             workers=self.workers,
+            executor=self.executor,
+            address=self.address,
             out_dir=self.out,
             record=self.record,
             recording_layout=self.recording_layout,

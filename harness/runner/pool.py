@@ -52,11 +52,13 @@ class WorkerStartError(GraspbenchError):
 
 @dataclass(frozen=True)
 class Finished(Generic[J, R]):
-    """A job's result, or `result is None` and `exitcode` set when its worker died running it."""
+    """A job's result, or `result is None` when its worker died running it: `exitcode` the
+    process's exit code where known, `detail` what the executor knows of the death."""
 
     job: J
     result: R | None
     exitcode: int | None = None
+    detail: str | None = None
 
 
 @dataclass

@@ -15,6 +15,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -27,6 +28,7 @@ from harness.protocols.protocols import ProtocolScale, check_protocol, protocol_
 from harness.protocols.task import SceneTask
 from harness.runner.pool import WorkerPool
 from harness.runner.preflight import preflight
+from harness.runner.ray_pool import RayPool, import_ray, ray_session
 from harness.runner.scene_job import RETRY_ON_RESUME, JobRunner, JobSettings, worker_died_record
 from harness.store import TrialRecord, TrialStore
 from harness.versions import outcome_versions
@@ -35,6 +37,7 @@ from policies.registry import get_policy
 
 STORE_FILE = "trials.sqlite"
 RECORDINGS_DIR = "recordings"
+EXECUTORS = ("local", "ray")
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,10 @@ class RunConfig:
         record: write a rerun recording of every scene under out_dir/recordings.
         recording_layout: "scene" keeps one .rrd per scene (what workers write); "run" also merges
             each policy's scenes into recordings/<policy>.rrd once the policy's jobs are done.
+        executor: "local" (worker processes on this machine) or "ray" (Ray actors, on a local
+            Ray instance or the cluster at `address`); the same records either way.
+        address: the Ray cluster to join (`ray start --head` prints it; "auto" finds one started
+            on this machine); None starts a local Ray instance for the run.
     """
 
     protocol: str = "paper"
@@ -71,8 +78,16 @@ class RunConfig:
     out_dir: Path = Path("runs/paper")
     record: bool = False
     recording_layout: Literal["scene", "run"] = "scene"
+    executor: Literal["local", "ray"] = "local"
+    address: str | None = None
 
     def __post_init__(self) -> None:
+        if self.executor not in EXECUTORS:
+            raise ConfigError(f"unknown executor {self.executor!r}; valid: {', '.join(EXECUTORS)}")
+        if self.executor == "ray" and self.in_process:
+            raise ConfigError("in_process runs the scenes in this process: it cannot use the Ray executor")
+        if self.address is not None and self.executor != "ray":
+            raise ConfigError(f"a cluster address ({self.address!r}) needs --executor ray")
         if self.workers < 0:
             raise ConfigError(f"workers (--workers) must be >= 0 (0: one per core), got {self.workers}")
         if self.max_objects is not None and self.max_objects < 1:
@@ -155,6 +170,8 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
     """
     configure_gl()  # exported before the workers start, so they inherit the choice
     check_protocol(config.protocol)
+    if config.executor == "ray":
+        import_ray()  # a missing extra stops the run here, not at its first scene
     report = preflight(config.env.robot, config.policies)
     if CLOUD_INSTANCE in report.observation_keys and not config.env.observation.cloud_instances:
         observation = replace(config.env.observation, cloud_instances=True)  # a policy's GT masks
@@ -167,9 +184,8 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
     tasks = protocol_tasks(config.protocol, names, config.seed, config.scale)
     config.out_dir.mkdir(parents=True, exist_ok=True)
     path = config.out_dir / STORE_FILE
-    workers = config.workers or max(1, os.cpu_count() or 1)
     start = time.perf_counter()
-    with TrialStore(path) as store:
+    with _executor_session(config), TrialStore(path) as store:
         plan: list[tuple[str, list[SceneTask]]] = []
         for policy in config.policies:
             rid = run_id(policy)
@@ -186,7 +202,7 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
             kept = [r for r in store.records(rid) if r.scene_id not in rerun]
             causes = Counter(r.outcome.cause.value for r in kept)
             attempts, successes = len(kept), sum(r.success for r in kept)
-            for task, records in _execute(settings, todo, workers, config.in_process):
+            for task, records in _execute(settings, todo, config):
                 store.replace_scene(rid, task.scene_id, records)
                 done_jobs += 1
                 finished_here += 1
@@ -232,13 +248,19 @@ def merge_recordings(scene_dir: Path, out: Path) -> Path:
     return out
 
 
+def _executor_session(config: RunConfig) -> AbstractContextManager[None]:
+    """Connected to Ray for the whole run (every policy's actors) with the Ray executor."""
+    return ray_session(config.address) if config.executor == "ray" else nullcontext()
+
+
 def _execute(
-    settings: JobSettings, tasks: Sequence[SceneTask], workers: int, in_process: bool
+    settings: JobSettings, tasks: Sequence[SceneTask], config: RunConfig
 ) -> Iterator[tuple[SceneTask, list[TrialRecord]]]:
-    """Yield (task, records) as each task finishes, in worker processes unless `in_process`."""
+    """Yield (task, records) as each task finishes: in worker processes, on Ray actors, or in this
+    process (`in_process`)."""
     if not tasks:
         return
-    if in_process:
+    if config.in_process:
         runner = make_runner(settings)
         try:
             for task in tasks:
@@ -248,11 +270,17 @@ def _execute(
         return
     # Building a worker's envs, IK and assets costs seconds, a job a fraction of that: each worker
     # builds one JobRunner and keeps it for every job it is handed.
-    pool: WorkerPool[SceneTask, list[TrialRecord]]
-    with WorkerPool(min(workers, len(tasks)), f"{__name__}:make_runner", settings) as pool:
+    factory = f"{__name__}:make_runner"
+    pool: WorkerPool[SceneTask, list[TrialRecord]] | RayPool[SceneTask, list[TrialRecord]]
+    if config.executor == "ray":
+        pool = RayPool(min(config.workers, len(tasks)), factory, settings)
+    else:
+        pool = WorkerPool(min(config.workers or max(1, os.cpu_count() or 1), len(tasks)), factory, settings)
+    with pool:
         for finished in pool.run(tasks):
             if finished.result is None:
-                yield finished.job, [worker_died_record(settings, finished.job, finished.exitcode)]
+                record = worker_died_record(settings, finished.job, finished.exitcode, finished.detail)
+                yield finished.job, [record]
             else:
                 yield finished.job, finished.result
 

@@ -75,9 +75,12 @@ def trial_record(
     )  # fmt: skip
 
 
-def worker_died_record(settings: JobSettings, task: SceneTask, exitcode: int | None) -> TrialRecord:
+def worker_died_record(
+    settings: JobSettings, task: SceneTask, exitcode: int | None, detail: str | None = None
+) -> TrialRecord:
     """The scene's one record when the worker running it died: a harness error, retried on resume."""
-    outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=f"worker died (exit code {exitcode})")
+    why = detail if detail is not None else f"worker died (exit code {exitcode})"
+    outcome = GraspOutcome(Cause.HARNESS_ERROR, detail=why)
     return trial_record(
         settings, task, 0, None, outcome, time.time(), {}, scene_done=True, extra={RETRY_ON_RESUME: True}
     )

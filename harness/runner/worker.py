@@ -47,7 +47,8 @@ def math_threads(threads: int) -> Iterator[None]:
             os.environ.pop(name, None)
 
 
-def _build(factory: str, payload: bytes) -> Any:
+def build_runner(factory: str, payload: bytes) -> Any:
+    """`factory` ("module:function") applied to the unpickled payload: a worker's runner."""
     module, _, attr = factory.partition(":")
     build = getattr(importlib.import_module(module), attr)
     return build(pickle.loads(payload))
@@ -59,7 +60,7 @@ def serve(conn: Connection, factory: str, payload: bytes, parent_pid: int) -> No
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
     configure_gl()
     try:
-        runner = _build(factory, payload)
+        runner = build_runner(factory, payload)
     except Exception as exc:  # reported to the parent, which stops the run with this message
         detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
         conn.send(("init_error", detail))
