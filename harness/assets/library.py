@@ -20,7 +20,7 @@ from harness.assets.asset import ObjectAsset
 from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.load import MESH_SUFFIXES
-from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, build_asset
+from harness.assets.pipeline import FileSource, MeshSource, ProceduralSource, asset_key, build_asset
 from harness.assets.procedural.sets import SET_NAMES, procedural_set, source_version
 from harness.atomic_file import write_text_atomic
 from harness.errors import AssetError, ConfigError
@@ -163,24 +163,30 @@ def build_entries(
     workers: int = 1,
     on_result: Callable[[BuildResult], None] | None = None,
 ) -> list[BuildResult]:
-    """Build entries (in worker processes when workers > 1); one bad mesh never stops the rest.
+    """Build entries, those not in the cache in up to `workers` processes at once (CoACD runs one
+    thread a mesh); one bad mesh never stops the rest.
 
-    Results come back in entry order whatever the completion order.
+    Cached entries load here (milliseconds each), so a warm cache starts no process. Results come
+    back in entry order whatever the completion order.
     """
     results: dict[int, BuildResult] = {}
-    if workers <= 1 or len(entries) <= 1:
-        for i, entry in enumerate(entries):
-            results[i] = _build_one(entry, config, cache.root)
-            if on_result:
-                on_result(results[i])
-    else:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_build_one, e, config, cache.root): i for i, e in enumerate(entries)}
+
+    def done(i: int, result: BuildResult) -> None:
+        results[i] = result
+        if on_result:
+            on_result(result)
+
+    missing = [i for i, e in enumerate(entries) if not cache.contains(asset_key(e.source, e.options, config))]
+    parallel = missing if workers > 1 and len(missing) > 1 else []
+    for i, entry in enumerate(entries):
+        if i not in parallel:
+            done(i, _build_one(entry, config, cache.root))
+    if parallel:
+        processes = min(workers, len(parallel))
+        with ProcessPoolExecutor(max_workers=processes, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_build_one, entries[i], config, cache.root): i for i in parallel}
             for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                if on_result:
-                    on_result(results[i])
+                done(futures[future], future.result())
     return [results[i] for i in range(len(entries))]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal, get_args
@@ -81,13 +82,13 @@ def load_assets(config: EnvConfig, limit: int | None = None) -> tuple[SceneAsset
     `limit` entries are built when it is given).
 
     Entries that fail to build are left out (the library never lets one bad mesh stop a set);
-    ConfigError if none builds.
+    ConfigError if none builds. A first build uses every core (one object per process).
     """
     if config.assets is not None:
         return config.assets[:limit]
     cache = AssetCache()
     entries = set_entries(config.object_set, cache, config.set_seed)[:limit]
-    results = build_entries(entries, PipelineConfig(), cache)
+    results = build_entries(entries, PipelineConfig(), cache, workers=os.cpu_count() or 1)
     assets: list[SceneAsset] = [r.asset for r in results if r.asset is not None]
     if not assets:
         errors = "; ".join(r.error or "" for r in results[:3])

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
+from harness.assets import library
 from harness.assets.cache import AssetCache
 from harness.assets.config import ObjectOptions, PipelineConfig
 from harness.assets.library import SetEntry, build_entries, mesh_files, record_import, set_entries
@@ -60,3 +61,27 @@ def test_folder_expansion(tmp_path: Path) -> None:
     empty.mkdir()
     with pytest.raises(AssetError, match="holds no mesh files"):
         mesh_files([empty])
+
+
+def test_only_uncached_entries_build_in_parallel_and_results_keep_entry_order(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    cache = AssetCache(tmp_path / "cache")
+    config = PipelineConfig(sdf_samples_longest_axis=16, surface_samples=64)
+    sizes = [(0.04, 0.05, 0.06), (0.05, 0.05, 0.08), (0.03, 0.06, 0.07)]
+    entries = []
+    for i, size in enumerate(sizes):
+        trimesh.creation.box(size).export(tmp_path / f"box{i}.stl")
+        entries.append(SetEntry(f"box{i}", FileSource(tmp_path / f"box{i}.stl"), ObjectOptions()))
+    [first] = build_entries(entries[1:2], config, cache)  # one already in the cache
+    assert first.asset is not None and not first.cached
+    results = build_entries(entries, config, cache, workers=2)
+    assert [r.entry.name for r in results] == ["box0", "box1", "box2"]
+    assert [r.cached for r in results] == [False, True, False]
+    assert all(r.asset is not None and r.asset.name == r.entry.name for r in results)
+
+    def no_pool(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a warm cache must not start build processes")
+
+    monkeypatch.setattr(library, "ProcessPoolExecutor", no_pool)
+    assert all(r.cached for r in build_entries(entries, config, cache, workers=2))
