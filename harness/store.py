@@ -111,7 +111,9 @@ class TrialRecord:
         objects_presented: objects in the scene when it started, the same on every attempt of a
             scene (the denominator of SCR; 1 for isolated scenes).
         started_at_s: Unix time at the start of the attempt.
-        wall_times_s: wall-clock seconds per stage (e.g. "perception", "policy", "total").
+        wall_times_s: wall-clock seconds per stage: "policy" (planning), the env's stages of this
+            attempt ("execute", "observe" with "observe/render" and "observe/cloud", ...), with
+            attempt 0 also the scene's setup ("reset/..."), and "total" (planning to record).
         extra: free-form JSON-serialisable details (refinement steps, candidate counts, ...).
     """
 

@@ -38,6 +38,7 @@ from harness.sim.robot import ArmConfig
 from policies.gripper import ROBOTIQ_2F85
 
 Observation = dict[str, Any]  # str -> np.ndarray, as spaces.Dict types it
+Transition = tuple[float, bool, bool, dict[str, Any]]  # step's (reward, terminated, truncated, info)
 UNTOUCHED = NOTHING_EXECUTED | {Cause.INVALID_ACTION}
 """Attempt causes in which the robot never moved, so the scene needs no resettling."""
 _SEED_BOUND = 2**63
@@ -130,12 +131,20 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
             "scene": drawn - start,
             "compile": loaded - drawn,
             "observe": time.perf_counter() - loaded,
+            **self._observe_timings(),
         }
         return obs, self._info()
 
     def step(self, action: np.ndarray) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """One grasp attempt; an action that encodes no grasp is the attempt `invalid_action`
         (it spends the attempt, never raises)."""
+        reward, terminated, truncated, info = self.execute(action)
+        return self.observe(), reward, terminated, truncated, info
+
+    def execute(self, action: np.ndarray) -> Transition:
+        """`step` without its observation, which `observe()` then takes: the runner leaves out the
+        observation after a scene's last attempt, which nothing reads (the same trials: it is the
+        last draw of the scene's observation stream)."""
         self._check_running()
         assert self._model is not None and self._data is not None and self._executor is not None
         start = time.perf_counter()
@@ -155,6 +164,11 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         """An attempt in which nothing reached the robot (`outcome.cause` is no_grasp or
         policy_error): it spends one attempt of the budget, the scene is unchanged, and the next
         observation is a new one (new camera noise), as a real cell would capture again."""
+        reward, terminated, truncated, info = self.skip_attempt(outcome)
+        return self.observe(), reward, terminated, truncated, info
+
+    def skip_attempt(self, outcome: GraspOutcome) -> Transition:
+        """`pass_attempt` without its observation (see `execute`)."""
         self._check_running()
         if outcome.cause not in NOTHING_EXECUTED:
             raise ConfigError(
@@ -163,23 +177,27 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
             )
         return self._finish_attempt(outcome, time.perf_counter())
 
+    def observe(self) -> Observation:
+        """The scene as it is now, observed anew (new camera noise): what `step` returns."""
+        if self._observer is None or self._data is None:
+            raise ResetNeeded("call reset() before observe()")
+        start = time.perf_counter()
+        obs = self._observe()
+        self.last_timings_s.update({"observe": time.perf_counter() - start, **self._observe_timings()})
+        return obs
+
     def _check_running(self) -> None:
         if self._done:
             raise ResetNeeded("the episode ended; call reset()")
 
-    def _finish_attempt(
-        self, outcome: GraspOutcome, start: float
-    ) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
+    def _finish_attempt(self, outcome: GraspOutcome, start: float) -> Transition:
         executed = time.perf_counter()
         self._attempts += 1
         terminated, truncated, extra = self._after_attempt(outcome)
         self._done = terminated or truncated
-        advanced = time.perf_counter()
-        obs = self._observe()
         self.last_timings_s = {
             "execute": executed - start,
-            "next_scene": advanced - executed,
-            "observe": time.perf_counter() - advanced,
+            "next_scene": time.perf_counter() - executed,
             **{f"outcome/{k}": v for k, v in outcome.timings_s.items()},
         }
         info = self._info()
@@ -189,7 +207,7 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
             attempt=self._attempts,
             **extra,
         )
-        return obs, 1.0 if outcome.success else 0.0, terminated, truncated, info
+        return 1.0 if outcome.success else 0.0, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:  # pyright: ignore[reportIncompatibleMethodOverride]
         """The observation camera in colour, (H, W, 3) uint8, for render_mode "rgb_array"."""
@@ -257,6 +275,10 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
     def _observe(self) -> Observation:
         assert self._observer is not None and self._data is not None
         return self._observer.observe(self._data, self._obs_rng)
+
+    def _observe_timings(self) -> dict[str, float]:
+        assert self._observer is not None
+        return {f"observe/{k}": v for k, v in self._observer.last_timings_s.items()}
 
     def _info(self) -> dict[str, Any]:
         scene = self.scene

@@ -19,9 +19,10 @@ caller passes, so an observation is a pure function of (scene state, config, gen
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 import mujoco
 import numpy as np
@@ -184,6 +185,9 @@ class Observer:
         margin = config.crop_margin_m
         self._crop_lo = np.asarray(cell.workspace_low_m) - margin
         self._crop_hi = np.asarray(cell.workspace_high_m) + margin
+        self._render_s = 0.0
+        self.last_timings_s: dict[str, float] = {}
+        """The last `observe`'s wall time: rendering, and the rest (noise, fusion, the cloud)."""
 
     def observe(self, data: mujoco.MjData, rng: np.random.Generator) -> dict[str, np.ndarray]:
         """The observation dict (fresh arrays; keys `policies.observation`, shapes `observation_space`):
@@ -194,6 +198,7 @@ class Observer:
         normals (N, 3) float32, cloud_mask (N,) bool (False rows are padding, zeros).
         """
         cfg = self.config
+        start, self._render_s = time.perf_counter(), 0.0
         pose = CameraPose.from_data(self.model, data, OBSERVATION_CAMERA)
         depth = self._noisy_depth(data, None, rng)
         obs: dict[str, np.ndarray] = {
@@ -203,7 +208,9 @@ class Observer:
             keys.TABLE_TOP_Z: np.array([self.cell.table_top_z_m], np.float32),
         }
         if cfg.segmentation:
-            obs[keys.SEGMENTATION] = self._camera.render_instances(data, OBSERVATION_CAMERA, self._lookup)
+            obs[keys.SEGMENTATION] = self._render(
+                self._camera.render_instances, data, OBSERVATION_CAMERA, self._lookup
+            )
         if cfg.rgb:
             obs[keys.RGB] = self.render_rgb(data)
         if cfg.cloud:
@@ -215,17 +222,29 @@ class Observer:
                 if cfg.cloud_instances:
                     seg = obs.get(keys.SEGMENTATION)
                     if seg is None:
-                        seg = self._camera.render_instances(data, OBSERVATION_CAMERA, self._lookup)
+                        seg = self._render(
+                            self._camera.render_instances, data, OBSERVATION_CAMERA, self._lookup
+                        )
                     views.append(LabelledView(pose, depth, seg))
             obs[keys.CLOUD], obs[keys.NORMALS], obs[keys.CLOUD_MASK] = self._fixed_size(cloud, rng)
             if cfg.cloud_instances:
                 instance = cloud_instances(obs[keys.CLOUD], views, self.intrinsics)
                 obs[keys.CLOUD_INSTANCE] = np.where(obs[keys.CLOUD_MASK], instance, -1).astype(np.int32)
+        total = time.perf_counter() - start
+        self.last_timings_s = {"render": self._render_s, "cloud": total - self._render_s}
         return obs
+
+    def _render(self, method: Callable[..., np.ndarray], *args: Any, **kwargs: Any) -> np.ndarray:
+        """`method(*args, **kwargs)`, a render of `self._camera`, its time added to `_render_s`."""
+        start = time.perf_counter()
+        try:
+            return method(*args, **kwargs)
+        finally:
+            self._render_s += time.perf_counter() - start
 
     def render_rgb(self, data: mujoco.MjData) -> np.ndarray:
         """The fixed view in colour, (H, W, 3) uint8 (robot included)."""
-        return self._camera.render_rgb(data, OBSERVATION_CAMERA)
+        return self._render(self._camera.render_rgb, data, OBSERVATION_CAMERA)
 
     def _noisy_depth(
         self,
@@ -234,7 +253,9 @@ class Observer:
         rng: np.random.Generator,
         geom_groups: tuple[int, ...] | None = None,
     ) -> np.ndarray:
-        clean = self._camera.render_depth(data, OBSERVATION_CAMERA, pose, geom_groups=geom_groups)
+        clean = self._render(
+            self._camera.render_depth, data, OBSERVATION_CAMERA, pose, geom_groups=geom_groups
+        )
         depth = self._noise.apply(clean, rng)
         return np.minimum(depth, np.float32(self.config.far_m))  # noise may not leave the space
 
@@ -252,8 +273,13 @@ class Observer:
             depth = self._noisy_depth(data, pose, rng, SWEEP_GEOM_GROUPS)
             volume.integrate(depth, self.intrinsics, pose)
             if views is not None:
-                seg = self._camera.render_instances(
-                    data, OBSERVATION_CAMERA, self._lookup, pose, geom_groups=SWEEP_GEOM_GROUPS
+                seg = self._render(
+                    self._camera.render_instances,
+                    data,
+                    OBSERVATION_CAMERA,
+                    self._lookup,
+                    pose,
+                    geom_groups=SWEEP_GEOM_GROUPS,
                 )
                 views.append(LabelledView(pose, depth, seg))
         return voxel_downsample(volume.extract_cloud(), self.config.cloud_voxel_m)

@@ -169,6 +169,7 @@ class JobRunner:
         self, task: SceneTask, env: GraspEnv, scene: SceneSpec, recorder: SceneRecorder | None
     ) -> list[TrialRecord]:
         obs, _ = env.reset(seed=task.seed, options={"scene": scene})
+        setup = {f"reset/{k}": v for k, v in env.last_timings_s.items()}  # told with attempt 0
         if recorder is not None:
             recorder.log_scene(*env.sim_state(), self.assets)
         rng = np.random.default_rng([task.seed, 1])
@@ -193,19 +194,24 @@ class JobRunner:
                     Cause.POLICY_ERROR if problem else Cause.NO_GRASP, detail=problem or ""
                 )
                 if rule.no_grasp_ends_scene or attempt + 1 == task.max_attempts:
-                    terminated, truncated = True, False  # the scene ends: no need to observe again
-                else:  # a failed operation: the scene is observed again and the budget goes on
-                    obs, _, terminated, truncated, _ = env.pass_attempt(outcome)
+                    terminated, truncated, stages = True, False, {}  # the scene ends here
+                else:  # a failed operation: the budget goes on
+                    _, terminated, truncated, _ = env.skip_attempt(outcome)
+                    stages = env.last_timings_s
             else:
-                obs, _, terminated, truncated, info = env.step(grasp.as_vector())
+                _, terminated, truncated, info = env.execute(grasp.as_vector())
                 outcome = GraspOutcome.from_json(info["outcome"])
+                stages = env.last_timings_s
+            failures = 0 if outcome.success else failures + 1
+            stop = terminated or truncated or rule.scene_over(outcome.cause, failures)
+            if not stop:  # the next attempt plans on a new observation; after the last, none is read
+                obs = env.observe()  # adds its timings to `stages`
             if recorder is not None:
                 recorder.log_outcome(attempt, outcome)
                 if grasp is not None and not (terminated or truncated):
                     recorder.log_scene(*env.sim_state(), self.assets)
-            failures = 0 if outcome.success else failures + 1
-            stop = terminated or truncated or rule.scene_over(outcome.cause, failures)
-            wall = {"policy": planned - t0, "total": time.perf_counter() - t0}
+            wall = {"policy": planned - t0, **setup, **stages, "total": time.perf_counter() - t0}
+            setup = {}
             flag = self._inflated.get(outcome.target or "")
             extra: dict[str, object] = {} if flag is None else {TARGET_HULL_INFLATION: flag}
             if rank:

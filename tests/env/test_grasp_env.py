@@ -159,6 +159,28 @@ def test_same_seed_gives_identical_trajectories(
         env.close()
 
 
+def test_execute_then_observe_is_step_and_a_skipped_observation_changes_nothing_after_it(
+    cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig
+) -> None:
+    """The runner executes without observing after a scene's last attempt: the trials must be the
+    ones `step` gives, and the observation `observe()` then takes the one `step` returns."""
+    obs_config = ObservationConfig(intrinsics=small_obs.intrinsics, noise="realsense", max_points=256)
+    envs = [ClutterGraspEnv(config(cubes, obs_config)) for _ in range(2)]
+    resets = [env.reset(seed=3, options={"scene": two_cubes(cubes).to_json()}) for env in envs]
+    poses = {o["instance"]: o["pose"] for o in resets[0][1]["scene"]["objects"]}
+    stepped = envs[0].step(top_down_action(poses["cube_a"]))
+    reward, terminated, truncated, info = envs[1].execute(top_down_action(poses["cube_a"]))
+    assert data_equivalence(stepped[1:], (reward, terminated, truncated, info), exact=True)
+    assert "observe" not in envs[1].last_timings_s
+    assert data_equivalence(stepped[0], envs[1].observe(), exact=True)
+    assert envs[1].last_timings_s["observe/render"] > 0.0
+    passed = envs[0].pass_attempt(GraspOutcome(Cause.NO_GRASP))
+    assert data_equivalence(passed[1:], envs[1].skip_attempt(GraspOutcome(Cause.NO_GRASP)), exact=True)
+    assert data_equivalence(passed[0], envs[1].observe(), exact=True)
+    for env in envs:
+        env.close()
+
+
 def test_render_gives_an_rgb_frame(cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig) -> None:
     with IsolatedGraspEnv(config(cubes, small_obs), render_mode="rgb_array") as env:
         env.reset(seed=0)
