@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -18,7 +19,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks.breakdown import stage_seconds
 from benchmarks.machine import machine_info
+from harness.runner.run import STORE_FILE
 from harness.versions import outcome_versions
 
 RESULTS = Path(__file__).parent / "results" / "main_job.json"
@@ -48,6 +51,7 @@ def main() -> None:
             sys.exit(f"graspbench run failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
         summary = json.loads((out / "summary.json").read_text())
         table = proc.stdout
+        stages = stage_seconds(out / STORE_FILE)
         for plot in ("rates.png", "causes.png"):
             shutil.copy(out / plot, DOC_IMAGES / f"main_job_{plot}")
     result = {
@@ -58,11 +62,32 @@ def main() -> None:
         "conditions": args.conditions or "not stated",
         "printed": table,
         "summary": summary,
+        "time": {
+            "trials_phase_s": _ran_in(table),
+            "policy_done_at_s": _policy_done_at(table + proc.stderr),
+            "stages_doc": "benchmarks/breakdown.py: worker-seconds per stage, summed over the records",
+            "stages": stages,
+        },
     }
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(result, indent=1))
     print(f"graspbench run took {wall:.0f} s")
     print(table)
+
+
+def _ran_in(printed: str) -> float | None:
+    """The run's own "ran in N s" (preflight, assets, workers and trials; not the report)."""
+    found = re.search(r"ran in (\d+) s", printed)
+    return float(found.group(1)) if found else None
+
+
+def _policy_done_at(printed: str) -> dict[str, float]:
+    """Per policy, the run's elapsed seconds at its last progress line ("elapsed H:MM:SS")."""
+    done: dict[str, float] = {}
+    for policy, clock in re.findall(r"\] (\S+) \S+/\d+: .*elapsed ((?:\d+:)?\d+:\d+)", printed):
+        parts = [int(x) for x in clock.split(":")]
+        done[policy] = float(sum(v * 60**i for i, v in enumerate(reversed(parts))))
+    return done
 
 
 if __name__ == "__main__":

@@ -1,0 +1,5 @@
+"""`python -m benchmarks`: the whole speed and scale suite (benchmarks/suite.py)."""
+
+from benchmarks.suite import main
+
+main()
