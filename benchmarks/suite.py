@@ -183,7 +183,8 @@ def _markdown(result: dict[str, Any]) -> str:
         ratio = "" if f["ratio"] is None else f["ratio"]
         value = f"{f['value']} {f['unit']}"
         lines.append(f"| {f['part']} | {f['name']} | {value} | {base} | {ratio} | {f['target']} | {met} |")
-    lines += ["", "Load before each part (1-minute average; other busy processes):", ""]
+    lines += ["", "Why a target is not met, and where the time goes: docs/performance.md.", ""]
+    lines += ["Load before each part (1-minute average; other busy processes):", ""]
     for part, load in result["load"].items():
         lines.append(f"- {part}: {load['loadavg_1m']}; {', '.join(load['busy']) or 'none'}")
     return "\n".join(lines) + "\n"
