@@ -12,14 +12,13 @@ Run:  python -m benchmarks.first_build [--set realworld] [--objects 20] [--condi
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.machine import machine_info
+from benchmarks.machine import write_result
 from harness.assets.cache import AssetCache
 from harness.assets.config import PipelineConfig
 from harness.assets.library import build_entries, set_entries
@@ -60,20 +59,16 @@ def main() -> None:
     cores = os.cpu_count() or 1
     serial = _build(args.set_name, args.objects, 1)
     parallel = _build(args.set_name, args.objects, cores)
-    result = {
-        "command": f"python -m benchmarks.first_build --set {args.set_name} --objects {args.objects}",
-        "machine": machine_info(),
-        "conditions": args.conditions or "not stated",
-        "one_process": serial,
-        "every_core": parallel,
-        "speedup": round(serial["build_s"] / parallel["build_s"], 2) if parallel["build_s"] else None,
-        "cache_hit_ratio": round(parallel["cache_hit_s"] / parallel["build_s"], 4)
-        if parallel["build_s"]
-        else None,
-    }
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    cold = parallel["build_s"]
+    write_result(
+        RESULTS,
+        f"python -m benchmarks.first_build --set {args.set_name} --objects {args.objects}",
+        args.conditions,
+        one_process=serial,
+        every_core=parallel,
+        speedup=round(serial["build_s"] / cold, 2) if cold else None,
+        cache_hit_ratio=round(parallel["cache_hit_s"] / cold, 4) if cold else None,
+    )
 
 
 if __name__ == "__main__":

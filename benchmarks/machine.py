@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 
@@ -40,3 +42,18 @@ def machine_info(
         "python": platform.python_version(),
         "versions": versions,
     }
+
+
+def write_result(path: Path, command: str, conditions: str, **fields: Any) -> dict[str, Any]:
+    """Write (and print) a benchmark's results file: the command that made it, the machine, what
+    else ran ("not stated" if empty), then `fields`."""
+    result = {
+        "command": command,
+        "machine": machine_info(),
+        "conditions": conditions or "not stated",
+        **fields,
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps(result, indent=1))
+    return result

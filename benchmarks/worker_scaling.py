@@ -12,7 +12,6 @@ Run:  python -m benchmarks.worker_scaling [--workers 1 2] [--trials 2] [--condit
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import subprocess
 import sys
@@ -21,7 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.machine import machine_info
+from benchmarks.machine import write_result
 from harness.runner.run import STORE_FILE
 from harness.store import TrialStore
 
@@ -66,16 +65,8 @@ def main() -> None:
         row["ratio_to_first"] = round(row["trials_per_s"] / base, 2)
         del row["outcomes"]
     workers = " ".join(map(str, args.workers))
-    result = {
-        "command": f"python -m benchmarks.worker_scaling --workers {workers} --trials {args.trials}",
-        "machine": machine_info(),
-        "conditions": args.conditions or "not stated",
-        "same_trials": same,
-        "rows": rows,
-    }
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    command = f"python -m benchmarks.worker_scaling --workers {workers} --trials {args.trials}"
+    write_result(RESULTS, command, args.conditions, same_trials=same, rows=rows)
 
 
 if __name__ == "__main__":
