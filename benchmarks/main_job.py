@@ -1,6 +1,6 @@
 """Time the main job: `graspbench run` with no arguments, from an empty run folder.
 
-Run:  python -m benchmarks.main_job [--workers 0] [--conditions TEXT]
+Run:  python -m benchmarks.main_job [--workers 0] [--policies NAME ...] [--conditions TEXT]
 Writes benchmarks/results/main_job.json (the wall time, the machine, the run's summary) and copies
 the run's plots to docs/images/main_job_*.png for docs/protocols.md.
 The asset cache is used as it is (build it first with `graspbench assets list --set realworld`
@@ -34,6 +34,12 @@ def main() -> None:
     )
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     parser.add_argument(
+        "--policies",
+        nargs="*",
+        default=None,
+        help="another comparison (results in main_job_<policies>.json, no doc images)",
+    )
+    parser.add_argument(
         "--workers", type=int, default=0, help="worker processes (0: all cores, the default run)"
     )
     args = parser.parse_args()
@@ -41,7 +47,17 @@ def main() -> None:
         out = Path(tmp) / "run"
         start = time.perf_counter()
         proc = subprocess.run(
-            [sys.executable, "-m", "harness.cli", "run", "--out", str(out), "--workers", str(args.workers)],
+            [
+                sys.executable,
+                "-m",
+                "harness.cli",
+                "run",
+                "--out",
+                str(out),
+                "--workers",
+                str(args.workers),
+                *(["--policies", *args.policies] if args.policies else []),
+            ],
             capture_output=True,
             text=True,
             check=False,
@@ -53,9 +69,12 @@ def main() -> None:
         table = proc.stdout
         stages = stage_seconds(out / STORE_FILE)
         for plot in ("rates.png", "causes.png"):
-            shutil.copy(out / plot, DOC_IMAGES / f"main_job_{plot}")
+            if not args.policies:
+                shutil.copy(out / plot, DOC_IMAGES / f"main_job_{plot}")
     result = {
-        "command": "graspbench run" + (f" --workers {args.workers}" if args.workers else ""),
+        "command": "graspbench run"
+        + (f" --workers {args.workers}" if args.workers else "")
+        + (f" --policies {' '.join(args.policies)}" if args.policies else ""),
         "wall_s": round(wall, 1),
         "machine": machine_info(),
         "versions": outcome_versions(),
@@ -69,8 +88,9 @@ def main() -> None:
             "stages": stages,
         },
     }
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(result, indent=1))
+    path = RESULTS.with_name(f"main_job_{'_'.join(args.policies)}.json") if args.policies else RESULTS
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=1))
     print(f"graspbench run took {wall:.0f} s")
     print(table)
 

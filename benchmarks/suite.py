@@ -1,13 +1,13 @@
 """The whole speed and scale suite in one command, into one results file.
 
-Each part is one of the benchmark scripts, run as its own process in a reduced form where the full
-one takes long (the arguments are in the results file); each writes its own results file as well.
-From each, the suite takes its headline figures, each beside the raw baseline it was measured
-against in the same run (the ratio) and its target where the project has one. What else ran on
-the machine is sampled before each part (load average and the busiest other processes), so a noisy
-figure can be told from a slow one.
+Each part is one of the benchmark scripts, run as its own process with its own defaults, so each
+writes the results file its documented command writes (the long memory check is quoted from its
+last run unless `--long`). From each, the suite takes its headline figures, each beside the raw
+baseline it was measured against in the same run (the ratio) and its target where the project has
+one. What else ran on the machine is sampled before each part (load average and the busiest other
+processes), so a noisy figure can be told from a slow one.
 
-Run:  python -m benchmarks [--only PART ...] [--conditions TEXT]
+Run:  python -m benchmarks [--only PART ...] [--long] [--conditions TEXT]
 Writes benchmarks/results/suite.json and suite.md.
 """
 

@@ -177,14 +177,14 @@ def build_entries(
             on_result(result)
 
     missing = [i for i, e in enumerate(entries) if not cache.contains(asset_key(e.source, e.options, config))]
-    parallel = missing if workers > 1 and len(missing) > 1 else []
+    parallel = set(missing) if workers > 1 and len(missing) > 1 else set()
     for i, entry in enumerate(entries):
         if i not in parallel:
             done(i, _build_one(entry, config, cache.root))
     if parallel:
         processes = min(workers, len(parallel))
         with ProcessPoolExecutor(max_workers=processes, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_build_one, entries[i], config, cache.root): i for i in parallel}
+            futures = {pool.submit(_build_one, entries[i], config, cache.root): i for i in sorted(parallel)}
             for future in as_completed(futures):
                 done(futures[future], future.result())
     return [results[i] for i in range(len(entries))]

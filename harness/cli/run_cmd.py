@@ -59,7 +59,7 @@ class Run:
     not depend on it."""
     executor: Literal["local", "ray"] = "local"
     """Where scene jobs run: worker processes here, or Ray actors (pip install 'graspbench[ray]';
-    docs/cluster.md). The same records either way."""
+    docs/guide/run-on-a-cluster.md). The same records either way."""
     address: str | None = None
     """With --executor ray: the cluster to join ("auto": one `ray start` runs here; "ray://HOST:10001";
     default: a local Ray instance for this run)."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal, get_args
@@ -77,18 +76,20 @@ class EnvConfig:
             raise ConfigError("objects_per_scene and max_scene_draws must be >= 1")
 
 
-def load_assets(config: EnvConfig, limit: int | None = None) -> tuple[SceneAsset, ...]:
+def load_assets(config: EnvConfig, limit: int | None = None, workers: int = 1) -> tuple[SceneAsset, ...]:
     """`config.assets`, else the built assets of `config.object_set` in set order (only the first
     `limit` entries are built when it is given).
 
     Entries that fail to build are left out (the library never lets one bad mesh stop a set);
-    ConfigError if none builds. A first build uses every core (one object per process).
+    ConfigError if none builds. Objects missing from the cache build in up to `workers` processes
+    at once (the run's parent passes one per core; workers and envs, which may be daemonic
+    processes or Ray actors given one CPU, build one at a time).
     """
     if config.assets is not None:
         return config.assets[:limit]
     cache = AssetCache()
     entries = set_entries(config.object_set, cache, config.set_seed)[:limit]
-    results = build_entries(entries, PipelineConfig(), cache, workers=os.cpu_count() or 1)
+    results = build_entries(entries, PipelineConfig(), cache, workers=workers)
     assets: list[SceneAsset] = [r.asset for r in results if r.asset is not None]
     if not assets:
         errors = "; ".join(r.error or "" for r in results[:3])

@@ -172,8 +172,8 @@ class GraspEnv(gym.Env[Observation, np.ndarray]):
         self._check_running()
         if outcome.cause not in NOTHING_EXECUTED:
             raise ConfigError(
-                f"pass_attempt takes a {sorted(c.value for c in NOTHING_EXECUTED)} outcome, "
-                f"got {outcome.cause.value!r}; execute grasps with step()"
+                f"pass_attempt and skip_attempt take a {sorted(c.value for c in NOTHING_EXECUTED)} "
+                f"outcome, got {outcome.cause.value!r}; execute grasps with step() or execute()"
             )
         return self._finish_attempt(outcome, time.perf_counter())
 

@@ -25,13 +25,15 @@ from types import ModuleType, TracebackType
 from typing import Any, Generic, TypeVar
 
 from harness.errors import ConfigError
-from harness.runner.pool import WORKER_MATH_THREADS, Finished, WorkerStartError
+from harness.runner.pool import MAX_START_FAILURES, WORKER_MATH_THREADS, Finished, WorkerStartError
 from harness.runner.worker import THREAD_VARIABLES
 from harness.versions import outcome_versions
 
 J = TypeVar("J")
 R = TypeVar("R")
 
+START_TIMEOUT_S = 300.0
+"""How long a replacement actor may wait for a CPU while no other actor is working."""
 RAY_HINT = "the Ray executor needs Ray: pip install 'graspbench[ray]' (or pip install ray)"
 
 
@@ -58,7 +60,8 @@ def ray_session(address: str | None) -> Iterator[None]:
         if address is None:
             local["runtime_env"] = {"env_vars": {"PYTHONPATH": _import_path()}}
         try:
-            ray.init(address=address, include_dashboard=False, logging_level="WARNING", **local)
+            # "local": always a new instance, never a cluster RAY_ADDRESS or `ray start` points at.
+            ray.init(address=address or "local", include_dashboard=False, logging_level="WARNING", **local)
         except ConnectionError as exc:
             raise ConfigError(f"cannot reach the Ray cluster at {address!r}: {exc}") from exc
         started = True
@@ -93,6 +96,7 @@ class _Actor:
         return outcome_versions()
 
     def run(self, job: Any) -> Any:
+        """The runner's result for one job (its records)."""
         return self._runner.run(job)
 
 
@@ -101,7 +105,11 @@ def _math_threads() -> dict[str, str]:
     return {name: os.environ.get(name, str(WORKER_MATH_THREADS)) for name in THREAD_VARIABLES}
 
 
-def _first_line(exc: BaseException) -> str:
+def _why(exc: BaseException) -> str:
+    """The first line of what went wrong: the runner's own exception where Ray wraps one."""
+    cause = getattr(exc, "cause", None)
+    if isinstance(cause, BaseException):
+        return f"{type(cause).__name__}: {cause}".splitlines()[0]
     lines = [line for line in str(exc).splitlines() if line.strip()]
     return lines[0] if lines else type(exc).__name__
 
@@ -120,6 +128,7 @@ class RayPool(Generic[J, R]):
         self._factory, self._payload = factory, pickle.dumps(payload)
         self._remote = self._ray.remote(num_cpus=1, max_restarts=0)(_Actor)
         self._actors: list[Any] = []
+        self._start_failures = 0
 
     def __enter__(self) -> RayPool[J, R]:
         return self
@@ -127,44 +136,79 @@ class RayPool(Generic[J, R]):
     def __exit__(self, *exc: type[BaseException] | BaseException | TracebackType | None) -> None:
         self.close()
 
-    def _start(self, count: int) -> list[Any]:
-        """`count` new actors, each ready (its runner built); a WorkerStartError if any cannot be."""
+    def _launch(self) -> tuple[Any, Any]:
+        """A new actor and the reference its `ready` answers on (its runner built)."""
         options = {"runtime_env": {"env_vars": _math_threads()}}
-        actors = [self._remote.options(**options).remote(self._factory, self._payload) for _ in range(count)]
-        self._actors.extend(actors)
+        actor = self._remote.options(**options).remote(self._factory, self._payload)
+        self._actors.append(actor)
+        return actor, actor.ready.remote()
+
+    def _check_ready(self, actor: Any, ready: Any, *, first: bool) -> bool:
+        """Whether a started actor can take jobs; a WorkerStartError for a node with other versions,
+        for any failure of the `first` actors, and for `MAX_START_FAILURES` failed replacements in a
+        row (a lost node's replacement may fail once)."""
         try:
-            installs = self._ray.get([actor.ready.remote() for actor in actors])
+            install = self._ray.get(ready)
         except self._ray.exceptions.RayError as exc:
-            raise WorkerStartError(f"a Ray worker could not start: {exc}") from exc
+            self._discard(actor)
+            self._start_failures += 1
+            if first or self._start_failures >= MAX_START_FAILURES:
+                raise WorkerStartError(f"a Ray worker could not start: {exc}") from exc
+            return False
         ours = outcome_versions()
-        for install in installs:
-            if install != ours:
-                differ = ", ".join(
-                    f"{name} {install.get(name)} there, {ours.get(name)} here"
-                    for name in sorted(set(ours) | set(install))
-                    if install.get(name) != ours.get(name)
-                )
-                raise WorkerStartError(
-                    f"a Ray node has other outcome-deciding versions ({differ}): its trials would "
-                    "differ. Fix: install the same versions on every node (pip install -c "
-                    "constraints.txt -e '.[ray]')"
-                )
-        return actors
+        if install != ours:
+            differ = ", ".join(
+                f"{name} {install.get(name)} there, {ours.get(name)} here"
+                for name in sorted(set(ours) | set(install))
+                if install.get(name) != ours.get(name)
+            )
+            raise WorkerStartError(
+                f"a Ray node has other outcome-deciding versions ({differ}): its trials would "
+                "differ. Fix: install the same versions on every node (pip install -c "
+                "constraints.txt -e '.[ray]')"
+            )
+        self._start_failures = 0
+        return True
 
     def _discard(self, actor: Any) -> None:
-        self._actors.remove(actor)
+        if actor in self._actors:
+            self._actors.remove(actor)
         self._ray.kill(actor, no_restart=True)
 
     def run(self, jobs: Sequence[J]) -> Iterator[Finished[J, R]]:
-        """Yield every job's `Finished`, in completion order; each job runs exactly once."""
+        """Yield every job's `Finished`, in completion order; each job runs exactly once.
+
+        The first actors must all start before any job is handed out (a systemic fault stops the
+        run before its first scene); a replacement starts while the others go on working."""
         queue: deque[J] = deque(jobs)
-        idle = self._start(min(self._workers, len(queue))) if queue else []
-        pending: dict[Any, tuple[Any, J]] = {}
+        for actor, ready in [self._launch() for _ in range(min(self._workers, len(queue)))]:
+            self._check_ready(actor, ready, first=True)
+        idle = list(self._actors)
+        starting: dict[Any, Any] = {}  # replacement actor -> its ready reference
+        pending: dict[Any, tuple[Any, J]] = {}  # job result ref -> (actor, job)
         while queue or pending:
             while idle and queue:
                 actor, job = idle.pop(), queue.popleft()
                 pending[actor.run.remote(job)] = (actor, job)
-            (ref,), _ = self._ray.wait(list(pending), num_returns=1)
+            if not pending and not starting:  # every actor lost and none to replace it
+                raise WorkerStartError("every Ray worker was lost; see the messages above")
+            refs = [*pending, *starting.values()]
+            done, _ = self._ray.wait(refs, num_returns=1, timeout=None if pending else START_TIMEOUT_S)
+            if not done:
+                raise WorkerStartError(
+                    f"no Ray worker could start within {START_TIMEOUT_S:.0f} s and none is running: "
+                    "the cluster has no free CPU (a node was lost?)"
+                )
+            ref = done[0]
+            if ref not in pending:
+                actor = next(a for a, r in starting.items() if r == ref)
+                del starting[actor]
+                if self._check_ready(actor, ref, first=False):
+                    idle.append(actor)
+                elif queue:
+                    actor, ready = self._launch()
+                    starting[actor] = ready
+                continue
             actor, job = pending.pop(ref)
             try:
                 result = self._ray.get(ref)
@@ -173,8 +217,9 @@ class RayPool(Generic[J, R]):
                 # only this job is lost, and the actor is replaced (its state is not to be trusted).
                 self._discard(actor)
                 if queue:
-                    idle.extend(self._start(1))
-                yield Finished(job, None, None, f"Ray worker lost: {_first_line(exc)}")
+                    actor, ready = self._launch()
+                    starting[actor] = ready
+                yield Finished(job, None, None, f"Ray worker lost: {_why(exc)}")
                 continue
             idle.append(actor)
             yield Finished(job, result)

@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from harness import __version__
 from harness.env.config import EnvConfig, load_assets
@@ -37,7 +37,8 @@ from policies.registry import get_policy
 
 STORE_FILE = "trials.sqlite"
 RECORDINGS_DIR = "recordings"
-EXECUTORS = ("local", "ray")
+Executor = Literal["local", "ray"]
+EXECUTORS: tuple[str, ...] = get_args(Executor)
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,7 @@ class RunConfig:
     out_dir: Path = Path("runs/paper")
     record: bool = False
     recording_layout: Literal["scene", "run"] = "scene"
-    executor: Literal["local", "ray"] = "local"
+    executor: Executor = "local"
     address: str | None = None
 
     def __post_init__(self) -> None:
@@ -177,7 +178,7 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
         observation = replace(config.env.observation, cloud_instances=True)  # a policy's GT masks
         config = replace(config, env=replace(config.env, observation=observation))
     env = config.env
-    assets = load_assets(env, config.max_objects)
+    assets = load_assets(env, config.max_objects, workers=os.cpu_count() or 1)  # a first build
     if config.max_objects is not None:
         env = replace(env, assets=assets)  # the workers get exactly these
     names = [a.name for a in assets]
@@ -195,7 +196,8 @@ def run(config: RunConfig, on_progress: Callable[[Progress], None] | None = None
         finished_here = 0
         for policy, todo in plan:
             rid = run_id(policy)
-            record_dir = config.out_dir / RECORDINGS_DIR if config.record else None
+            # Absolute: a Ray actor's working directory is not this process's.
+            record_dir = config.out_dir.resolve() / RECORDINGS_DIR if config.record else None
             settings = JobSettings(rid, policy, config.object_set, env, record_dir)
             done_jobs = len(tasks) - len(todo)
             rerun = {t.scene_id for t in todo}  # their stored records (if any) are about to be replaced

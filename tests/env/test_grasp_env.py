@@ -159,7 +159,7 @@ def test_same_seed_gives_identical_trajectories(
         env.close()
 
 
-def test_execute_then_observe_is_step_and_a_skipped_observation_changes_nothing_after_it(
+def test_execute_then_observe_is_step_and_skip_attempt_then_observe_is_pass_attempt(
     cubes: tuple[TinyAsset, ...], small_obs: ObservationConfig
 ) -> None:
     """The runner executes without observing after a scene's last attempt: the trials must be the

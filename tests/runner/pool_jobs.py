@@ -8,7 +8,7 @@ import time
 
 class Doubler:
     """Runs a job by doubling it; job -1 kills the worker mid-job, job -2 sleeps for a minute, job -3
-    answers the worker's OMP_NUM_THREADS."""
+    answers the worker's OMP_NUM_THREADS, job -4 raises."""
 
     def __init__(self, payload: object) -> None:
         if payload == "fail":
@@ -22,6 +22,8 @@ class Doubler:
             time.sleep(60)
         if job == -3:
             return int(os.environ["OMP_NUM_THREADS"]), self.pid
+        if job == -4:
+            raise RuntimeError("job -4 raised")
         return job * 2, self.pid
 
 

@@ -56,6 +56,13 @@ def test_a_dying_actor_costs_only_its_job(local_ray: None) -> None:
     assert [finished[j].result[0] for j in (0, 1, 2, 3, 4)] == [0, 2, 4, 6, 8]  # type: ignore[index]
 
 
+def test_a_runner_that_raises_costs_its_job_and_says_why(local_ray: None) -> None:
+    with RayPool(1, FACTORY, "ok") as pool:
+        finished = {f.job: f for f in pool.run([1, -4, 2, 3])}
+    assert finished[-4].result is None and "RuntimeError: job -4 raised" in (finished[-4].detail or "")
+    assert [finished[j].result[0] for j in (1, 2, 3)] == [2, 4, 6]  # type: ignore[index]  # a fresh actor
+
+
 def test_a_runner_that_cannot_be_built_stops_the_run(local_ray: None) -> None:
     with (
         pytest.raises(WorkerStartError, match="cannot build the runner"),
