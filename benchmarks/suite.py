@@ -26,6 +26,7 @@ from typing import Any
 
 from benchmarks.machine import machine_info
 from benchmarks.machine_load import machine_load
+from harness.headless import configure_gl
 from harness.versions import outcome_versions
 
 RESULTS = Path(__file__).parent / "results"
@@ -202,6 +203,7 @@ def main() -> None:
     parser.add_argument("--long", action="store_true", help="also rerun the long parts (memory: 540 trials)")
     parser.add_argument("--conditions", default="", help="what else ran on the machine, for the record")
     args = parser.parse_args()
+    configure_gl()  # exported for every part: some import MuJoCo before they could choose
     figures: list[Figure] = []
     parts: dict[str, dict[str, Any]] = {}
     load: dict[str, dict[str, Any]] = {}

@@ -47,7 +47,7 @@ from harness.execution.servos import (
 from harness.execution.slip import ObjectInTcp, analyse_slip
 from harness.sim.gripper_measure import OPENING_TABLE_2F85, ctrl_for_opening
 from harness.sim.robot import GRIPPER_CTRL_CLOSED, GRIPPER_CTRL_OPEN
-from harness.sim.stability import check_stable
+from harness.sim.stability import StabilityWatch
 from policies.grasp import Grasp
 from policies.gripper import GripperSpec
 
@@ -146,6 +146,7 @@ class GraspExecutor(ABC):
         check_box_geoms(model, [*self._left, *self._right])
         robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
         self._contact_masks = contact_masks(model, robot_geoms, self._body_instance)
+        self._stability = StabilityWatch(model, data)
         self.step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
         """Called after every `OBSERVER_EVERY_STEPS` physics steps (recordings); None: nothing."""
         self.phase_observer: Callable[[str, mujoco.MjData], None] | None = None
@@ -257,13 +258,15 @@ class GraspExecutor(ABC):
         """Servo through `waypoints` from the current joints; True on a contact `rule` forbids."""
         start = self.data.qpos[self.servos.qpos].copy()
         steps = self._steps(seconds_each)
+        robot, objects = self._contact_masks
         for goal in waypoints:
+            span = goal - start
             for i in range(1, steps + 1):
                 s = i / steps
                 s = s * s * (3 - 2 * s)  # smoothstep: zero velocity at both ends
-                self.data.ctrl[self.servos.actuators] = start + s * (goal - start)
+                self.data.ctrl[self.servos.actuators] = start + s * span
                 self._step()
-                if robot_contact(self.data, *self._contact_masks, rule):
+                if robot_contact(self.data, robot, objects, rule):
                     return True
             start = goal
         return False
@@ -317,7 +320,7 @@ class GraspExecutor(ABC):
 
     def _step(self) -> None:
         mujoco.mj_step(self.model, self.data)
-        if (reason := check_stable(self.model, self.data)) is not None:
+        if (reason := self._stability.check()) is not None:
             raise SimUnstable(reason)
         if self.step_observer is not None:
             self._step_count += 1

@@ -27,3 +27,19 @@ def check_stable(model: mujoco.MjModel, data: mujoco.MjData) -> str | None:
         if not np.all(np.isfinite(values)):
             reasons.append(f"non-finite {label}")
     return "; ".join(reasons) if reasons else None
+
+
+class StabilityWatch:
+    """`check_stable` for one MjData stepped many times (an attempt's every physics step): the
+    arrays it reads are views into the data's fixed buffers, looked up once instead of every step."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self._model, self._data = model, data
+        self._warnings = data.warning.number
+        self._state = (data.qpos, data.qvel, data.qacc)
+
+    def check(self) -> str | None:
+        """`check_stable(model, data)`, the same answer."""
+        if not self._warnings.any() and all(np.isfinite(v).all() for v in self._state):
+            return None
+        return check_stable(self._model, self._data)

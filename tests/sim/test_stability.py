@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from harness.sim.stability import check_stable
+from harness.sim.stability import StabilityWatch, check_stable
 
 _BALL = "<mujoco><worldbody><body><freejoint/><geom size='0.05'/></body></worldbody></mujoco>"
 
@@ -42,3 +42,20 @@ def test_a_mujoco_warning_is_named_with_its_count() -> None:
     mujoco.mj_step(model, data)
     reason = check_stable(model, data)
     assert reason is not None and "mjWARN_BADQ" in reason and "x1" in reason
+
+
+def test_a_watch_gives_check_stables_answer_as_the_data_changes() -> None:
+    """The watch looks its arrays up once: they must stay views of the data across steps."""
+    model, data = _ball()
+    watch = StabilityWatch(model, data)
+    for _ in range(20):
+        mujoco.mj_step(model, data)
+        assert watch.check() is None
+    data.qvel[2] = np.nan
+    assert watch.check() == check_stable(model, data) == "non-finite qvel"
+    mujoco.mj_resetData(model, data)
+    assert watch.check() is None
+    data.qacc[:] = 1e12
+    data.qvel[:] = 1e12
+    mujoco.mj_step(model, data)
+    assert watch.check() == check_stable(model, data) and "mjWARN_BADQ" in (watch.check() or "")
