@@ -11,6 +11,7 @@ to about twice the wall time the workers were busy.
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -49,3 +50,10 @@ def stage_seconds(store_path: Path) -> dict[str, dict[str, Any]]:
                 },
             }
     return out
+
+
+def ran_in_s(printed: str) -> float | None:
+    """`graspbench run`'s own "ran in N s" from its output (preflight, assets, workers and trials;
+    not the report), None if absent."""
+    found = re.search(r"ran in (\d+) s", printed)
+    return float(found.group(1)) if found else None

@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmarks.breakdown import stage_seconds
+from benchmarks.breakdown import ran_in_s, stage_seconds
 from benchmarks.machine import machine_info
 from harness.runner.run import STORE_FILE
 from harness.versions import outcome_versions
@@ -82,7 +82,7 @@ def main() -> None:
         "printed": table,
         "summary": summary,
         "time": {
-            "trials_phase_s": _ran_in(table),
+            "trials_phase_s": ran_in_s(table),
             "policy_done_at_s": _policy_done_at(table + proc.stderr),
             "stages_doc": "benchmarks/breakdown.py: worker-seconds per stage, summed over the records",
             "stages": stages,
@@ -93,12 +93,6 @@ def main() -> None:
     path.write_text(json.dumps(result, indent=1))
     print(f"graspbench run took {wall:.0f} s")
     print(table)
-
-
-def _ran_in(printed: str) -> float | None:
-    """The run's own "ran in N s" (preflight, assets, workers and trials; not the report)."""
-    found = re.search(r"ran in (\d+) s", printed)
-    return float(found.group(1)) if found else None
 
 
 def _policy_done_at(printed: str) -> dict[str, float]:

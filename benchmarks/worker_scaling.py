@@ -12,7 +12,6 @@ Run:  python -m benchmarks.worker_scaling [--workers 1 2] [--trials 2] [--condit
 from __future__ import annotations
 
 import argparse
-import re
 import subprocess
 import sys
 import tempfile
@@ -20,6 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from benchmarks.breakdown import ran_in_s
 from benchmarks.machine import write_result
 from harness.runner.run import STORE_FILE
 from harness.store import TrialStore
@@ -43,8 +43,7 @@ def _run(workers: int, trials: int) -> dict[str, Any]:
         wall = time.perf_counter() - start
         if proc.returncode != 0:
             sys.exit(f"graspbench run failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
-        found = re.search(r"ran in (\d+) s", proc.stdout)
-        ran_in = float(found.group(1)) if found else wall
+        ran_in = ran_in_s(proc.stdout) or wall
         outcomes = _outcomes(out / STORE_FILE)
     return {"workers": workers, "wall_s": round(wall, 1), "ran_in_s": ran_in, "records": len(outcomes),
             "trials_per_s": round(len(outcomes) / ran_in, 3), "outcomes": outcomes}  # fmt: skip

@@ -146,7 +146,7 @@ class GraspExecutor(ABC):
         check_box_geoms(model, [*self._left, *self._right])
         robot_geoms = subtree_geoms(model, model.body(servos.root_body).id)
         self._contact_masks = contact_masks(model, robot_geoms, self._body_instance)
-        self._stability = StabilityWatch(model, data)
+        self._stability = StabilityWatch(data)
         self.step_observer: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
         """Called after every `OBSERVER_EVERY_STEPS` physics steps (recordings); None: nothing."""
         self.phase_observer: Callable[[str, mujoco.MjData], None] | None = None

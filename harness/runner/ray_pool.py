@@ -25,8 +25,9 @@ from types import ModuleType, TracebackType
 from typing import Any, Generic, TypeVar
 
 from harness.errors import ConfigError
+from harness.headless import configure_gl
 from harness.runner.pool import MAX_START_FAILURES, WORKER_MATH_THREADS, Finished, WorkerStartError
-from harness.runner.worker import THREAD_VARIABLES
+from harness.runner.worker import build_runner, thread_defaults
 from harness.versions import outcome_versions
 
 J = TypeVar("J")
@@ -83,26 +84,16 @@ class _Actor:
     """The body of one Ray worker (wrapped by `ray.remote` when the pool starts)."""
 
     def __init__(self, factory: str, payload: bytes) -> None:
-        from harness.headless import configure_gl  # noqa: PLC0415
-        from harness.runner.worker import build_runner  # noqa: PLC0415
-
         configure_gl()  # before the payload's unpickling imports mujoco
         self._runner = build_runner(factory, payload)
 
     def ready(self) -> dict[str, str]:
         """This node's outcome-deciding package versions (the pool refuses a node that differs)."""
-        from harness.versions import outcome_versions  # noqa: PLC0415
-
         return outcome_versions()
 
     def run(self, job: Any) -> Any:
         """The runner's result for one job (its records)."""
         return self._runner.run(job)
-
-
-def _math_threads() -> dict[str, str]:
-    """The thread variables every actor starts with: the parent's own where set, else the fixed count."""
-    return {name: os.environ.get(name, str(WORKER_MATH_THREADS)) for name in THREAD_VARIABLES}
 
 
 def _why(exc: BaseException) -> str:
@@ -138,7 +129,7 @@ class RayPool(Generic[J, R]):
 
     def _launch(self) -> tuple[Any, Any]:
         """A new actor and the reference its `ready` answers on (its runner built)."""
-        options = {"runtime_env": {"env_vars": _math_threads()}}
+        options = {"runtime_env": {"env_vars": thread_defaults(WORKER_MATH_THREADS)}}
         actor = self._remote.options(**options).remote(self._factory, self._payload)
         self._actors.append(actor)
         return actor, actor.ready.remote()

@@ -34,6 +34,12 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
+def thread_defaults(threads: int) -> dict[str, str]:
+    """THREAD_VARIABLES as a worker starts with them: this process's own where set (a user's
+    setting wins), else `threads`."""
+    return {name: os.environ.get(name, str(threads)) for name in THREAD_VARIABLES}
+
+
 @contextmanager
 def math_threads(threads: int) -> Iterator[None]:
     """Within the block, THREAD_VARIABLES default to `threads` (a user's own setting wins), so a

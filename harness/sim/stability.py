@@ -17,6 +17,12 @@ def check_stable(model: mujoco.MjModel, data: mujoco.MjData) -> str | None:
     state = (data.qpos, data.qvel, data.qacc)
     if not data.warning.number.any() and all(np.isfinite(v).all() for v in state):
         return None  # the healthy case, every step of every attempt, decided in four array reads
+    return _reasons(data)
+
+
+def _reasons(data: mujoco.MjData) -> str | None:
+    """What check_stable reports once its quick test has failed (None if nothing is wrong)."""
+    state = (data.qpos, data.qvel, data.qacc)
     reasons: list[str] = []
     for index in range(int(mujoco.mjtWarning.mjNWARNING)):
         stat = data.warning[index]
@@ -33,8 +39,8 @@ class StabilityWatch:
     """`check_stable` for one MjData stepped many times (an attempt's every physics step): the
     arrays it reads are views into the data's fixed buffers, looked up once instead of every step."""
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        self._model, self._data = model, data
+    def __init__(self, data: mujoco.MjData) -> None:
+        self._data = data
         self._warnings = data.warning.number
         self._state = (data.qpos, data.qvel, data.qacc)
 
@@ -42,4 +48,4 @@ class StabilityWatch:
         """`check_stable(model, data)`, the same answer."""
         if not self._warnings.any() and all(np.isfinite(v).all() for v in self._state):
             return None
-        return check_stable(self._model, self._data)
+        return _reasons(self._data)

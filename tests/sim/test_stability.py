@@ -47,7 +47,7 @@ def test_a_mujoco_warning_is_named_with_its_count() -> None:
 def test_a_watch_gives_check_stables_answer_as_the_data_changes() -> None:
     """The watch looks its arrays up once: they must stay views of the data across steps."""
     model, data = _ball()
-    watch = StabilityWatch(model, data)
+    watch = StabilityWatch(data)
     for _ in range(20):
         mujoco.mj_step(model, data)
         assert watch.check() is None
