@@ -9,7 +9,7 @@ of the two networks are measured by subtraction: the same refinement with ScoreN
 ContactNet's per-step maps, replaced by a constant of the same shape (what remains is the gripper
 points, the contact maps and their losses, Adam and autograd's bookkeeping).
 
-Run:  python -m benchmarks.csjo_refine [--repeats 3] [--threads 1 2] [--conditions TEXT]
+Run:  python -m benchmarks.csjo_refine [--repeats 5] [--threads 1 2] [--conditions TEXT]
 """
 
 from __future__ import annotations
@@ -18,8 +18,10 @@ import argparse
 import cProfile
 import io
 import json
+import os
 import pstats
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -27,6 +29,8 @@ import numpy as np
 import torch
 
 from benchmarks.machine import machine_info
+from harness.runner.pool import WORKER_MATH_THREADS
+from harness.runner.worker import THREAD_VARIABLES, math_threads
 from policies.csjo.contactnet import ContactNet
 from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner
 from policies.csjo.scorenet import ScoreNet
@@ -70,7 +74,7 @@ def _without(part: str) -> Refiner:
     """A refiner whose ScoreNet (`part` "scorenet") or ContactNet maps ("contactnet") cost nothing."""
     refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
     if part == "scorenet":
-        refiner.scorenet = lambda points, valid, t, rotation, width, depth, gripper: 0.0 * width  # type: ignore[assignment]
+        refiner.score = lambda points, valid, t, rotation, width, depth, gripper: 0.0 * width  # type: ignore[method-assign, assignment]
     else:
         zeros = torch.zeros(GRASPS, POINTS)
         refiner.contactnet.maps_projected = lambda projected, centre, gripper: (zeros, zeros)  # type: ignore[method-assign]
@@ -81,10 +85,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, nargs="*", default=[1, 2])
     parser.add_argument("--conditions", default="nothing else running", help="what shared the machine")
     args = parser.parse_args()
+    if any(name not in os.environ for name in THREAD_VARIABLES):
+        # numpy's OpenBLAS reads its thread count when it loads, and its idle threads spin on the
+        # second core: measure with the variables a run's workers start with
+        with math_threads(WORKER_MATH_THREADS):
+            os.execv(sys.executable, [sys.executable, "-m", "benchmarks.csjo_refine", *sys.argv[1:]])
     torch.manual_seed(0)
     refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
     grasps, points = _scene(0)
@@ -107,6 +116,7 @@ def main() -> None:
             without[part] = statistics.median(_refine(stubbed, grasps, points) for _ in range(args.repeats))
         rows[str(threads)] = {
             "median_s": round(median, 3),
+            "min_s": round(min(times), 3),
             "all_s": [round(t, 3) for t in times],
             "within_2s": median < 2.0,
             "scorenet_s": round(median - without["scorenet"], 3),
@@ -115,7 +125,9 @@ def main() -> None:
             "profile": text.getvalue().splitlines()[-14:],
         }
         print(threads, "threads:", rows[str(threads)]["median_s"], "s", flush=True)
+    thread_env = {name: os.environ[name] for name in THREAD_VARIABLES}
     result = {"machine": machine_info(("torch", "numpy")), "conditions": args.conditions, "grasps": GRASPS,
+              "thread_variables": thread_env,
               "points": POINTS, "iterations": refiner.config.iterations, "threads": rows}  # fmt: skip
     RESULTS.write_text(json.dumps(result, indent=1) + "\n")
 

@@ -55,7 +55,13 @@ def contact_maps(
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """(D, PD), each (..., N), of object points (..., N, 3) for a grasp's contacts (..., 3);
     differentiable in the contacts."""
-    delta, projected = contact_distances(points, left, right)
+    return maps_from_distances(*contact_distances(points, left, right), form)
+
+
+def maps_from_distances(
+    delta: torch.Tensor, projected: torch.Tensor, form: ContactMapForm = "code"
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """(D, PD) from each point's delta and delta sin phi (`contact_distances`), in `form`."""
     if check_form(form) == "paper":
         return delta, projected
     return 2.0 - 2.0 * torch.sigmoid(D_SHARPNESS_PER_M * delta), 2.0 - 2.0 * torch.sigmoid(

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 
 from policies.csjo.pointnet import FeaturePropagation, SetAbstraction
-from policies.learned.layers import PointwiseMLP, pointwise_head
+from policies.learned.layers import PointwiseMLP, pointwise_head, run_folded
 
 
 @dataclass(frozen=True)
@@ -79,17 +79,16 @@ class ContactNet(nn.Module):
         joint = torch.cat([features, grip[:, None].expand(-1, features.shape[1], -1)], dim=-1)
         return self.d_head(joint)[..., 0], self.pd_head(joint)[..., 0]
 
-    def project_object(self, features: torch.Tensor) -> tuple[ProjectedHead, ProjectedHead]:
+    def project_object(self, features: torch.Tensor) -> ProjectedHeads:
         """Both heads folded for eval (BatchNorm into each Linear) with their first layer applied to
         the object part of the input: a step of refinement then adds only the gripper's part."""
-        return _project(self.d_head, features), _project(self.pd_head, features)
+        return _project((self.d_head, self.pd_head), self.gripper, features)
 
     def maps_projected(
-        self, projected: tuple[ProjectedHead, ProjectedHead], centre: torch.Tensor, gripper: torch.Tensor
+        self, projected: ProjectedHeads, centre: torch.Tensor, gripper: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """`maps` in eval mode from `project_object`'s output: the same values, a layer fewer per point."""
-        grip = self.gripper(gripper - centre).amax(dim=1)  # (B, F_g)
-        return projected[0].finish(grip), projected[1].finish(grip)
+        return projected.finish(run_folded(gripper - centre, projected.gripper).amax(dim=1))
 
     def forward(
         self, points: torch.Tensor, valid: torch.Tensor, gripper: torch.Tensor
@@ -99,35 +98,48 @@ class ContactNet(nn.Module):
 
 
 @dataclass(frozen=True)
-class ProjectedHead:
-    """A head folded for eval: `object_part` (B, N, H) its first layer on the object features (bias
-    included), `gripper_weight` (H, F_g) that layer's gripper columns, `layers` the folded
-    (weight, bias) of the hidden layers after it, `out` the output Linear."""
+class ProjectedHeads:
+    """Both heads folded for eval and stacked (index 0: D, 1: PD): `object_part` (2, B, N, H) their
+    first layer on the object features (bias included), `gripper_weight` (2, F_g, H) that layer's
+    gripper columns, `layers` the (weight (2, H, H'), bias (2, 1, H')) of the hidden layers after
+    it, `out` the output layer's (weight (2, H', 1), bias (2, 1, 1)); weights transposed for `bmm`;
+    `gripper` the gripper branch's folded layers."""
 
     object_part: torch.Tensor
     gripper_weight: torch.Tensor
     layers: tuple[tuple[torch.Tensor, torch.Tensor], ...]
-    out: nn.Module
+    out: tuple[torch.Tensor, torch.Tensor]
+    gripper: list[tuple[torch.Tensor, torch.Tensor]]
 
-    def finish(self, grip: torch.Tensor) -> torch.Tensor:
-        """(B, N) head outputs for gripper features (B, F_g)."""
-        x = (self.object_part + (grip @ self.gripper_weight.T)[:, None]).relu_()
+    def finish(self, grip: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(D_hat, PD_hat), each (B, N), for gripper features (B, F_g): one product per layer for
+        both heads."""
+        two, b, n, _ = self.object_part.shape
+        x = self.object_part + torch.matmul(grip, self.gripper_weight)[:, :, None]
+        x = x.relu_().reshape(two, b * n, -1)
         for weight, bias in self.layers:
-            x = (x @ weight.T).add_(bias).relu_()
-        return self.out(x)[..., 0]
+            x = torch.bmm(x, weight).add_(bias).relu_()
+        weight, bias = self.out
+        maps = torch.bmm(x, weight).add_(bias).reshape(two, b, n)
+        return maps[0], maps[1]
 
 
-def _folded(linear: nn.Linear, norm: nn.BatchNorm1d) -> tuple[torch.Tensor, torch.Tensor]:
-    """A Linear with its eval BatchNorm folded in: weight (H, C), bias (H,)."""
-    assert norm.running_var is not None and norm.running_mean is not None
-    scale = norm.weight * torch.rsqrt(norm.running_var + norm.eps)
-    return linear.weight * scale[:, None], norm.bias - norm.running_mean * scale
-
-
-def _project(head: nn.Sequential, features: torch.Tensor) -> ProjectedHead:
-    mlp, out = head[0], head[1]
-    assert isinstance(mlp, PointwiseMLP)
-    (first, *rest) = [_folded(linear, norm) for linear, norm in mlp.layers()]
-    weight, bias = first
+def _project(
+    heads: tuple[nn.Sequential, nn.Sequential], gripper: PointwiseMLP, features: torch.Tensor
+) -> ProjectedHeads:
+    folded, outs = [], []
+    for head in heads:
+        mlp, out = head[0], head[1]
+        assert isinstance(mlp, PointwiseMLP) and isinstance(out, nn.Linear)
+        folded.append(mlp.folded())
+        outs.append((out.weight.T, out.bias[None]))
     f = features.shape[-1]
-    return ProjectedHead(features @ weight[:, :f].T + bias, weight[:, f:], tuple(rest), out)
+    first = [layers[0] for layers in folded]
+    object_part = torch.stack([features @ weight[:, :f].T + bias for weight, bias in first])
+    gripper_weight = torch.stack([weight[:, f:].T for weight, _ in first])
+    hidden = tuple(
+        (torch.stack([w.T for w, _ in pair]), torch.stack([b[None] for _, b in pair]))
+        for pair in zip(*(layers[1:] for layers in folded), strict=True)
+    )
+    out = (torch.stack([w for w, _ in outs]), torch.stack([b for _, b in outs]))
+    return ProjectedHeads(object_part, gripper_weight, hidden, out, gripper.folded())

@@ -58,10 +58,15 @@ def gripper_points(
     return centres[rows, box] + local
 
 
-def surface_draws(streams: Sequence[np.random.Generator], count: int = GRIPPER_POINTS) -> np.ndarray:
+def surface_draws(
+    streams: Sequence[np.random.Generator], count: int = GRIPPER_POINTS, steps: int | None = None
+) -> np.ndarray:
     """(G, count, 4) uniform draws for `gripper_points`, grasp g's from its own stream, so a grasp's
-    points do not depend on which other grasps share its batch."""
-    return np.stack([stream.random((count, 4)) for stream in streams])
+    points do not depend on which other grasps share its batch; with `steps`, (steps, G, count, 4):
+    the same values as `steps` calls in a row, drawn at once."""
+    if steps is None:
+        return np.stack([stream.random((count, 4)) for stream in streams])
+    return np.stack([stream.random((steps, count, 4)) for stream in streams], axis=1)
 
 
 def pose_points(points: torch.Tensor, translation: torch.Tensor, rotation: torch.Tensor) -> torch.Tensor:

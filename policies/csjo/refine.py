@@ -28,10 +28,11 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 import torch
 
-from policies.csjo.contact_map import ContactMapForm, contact_map_loss, contact_maps
-from policies.csjo.contactnet import ContactNet, ProjectedHead
+from policies.csjo.contact_geometry import CentredPoints, contact_geometry
+from policies.csjo.contact_map import ContactMapForm, contact_map_loss, maps_from_distances
+from policies.csjo.contactnet import ContactNet, ProjectedHeads
 from policies.csjo.gripper_points import GRIPPER_POINTS, gripper_points, pose_points, surface_draws
-from policies.csjo.scorenet import ScoreNet
+from policies.csjo.scorenet import FoldedScoreNet, ScoreNet
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
 from policies.learned.pcr import contact_points
 from policies.learned.rotation import approach_angle_to_matrix
@@ -131,11 +132,20 @@ def angle_from_code(code: torch.Tensor) -> torch.Tensor:
     return torch.where(theta < 0, theta + math.pi, theta)
 
 
-def _nearest_distance(points: torch.Tensor, valid: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
-    """(G, Q) distance from query points (G, Q, 3) to the nearest valid point (G, N, 3)."""
-    sq = (query[:, :, None, :] - points[:, None, :, :]).square().sum(-1)
-    sq = sq.masked_fill(~valid[:, None, :], torch.inf)
-    return torch.sqrt(sq.amin(dim=-1).clamp_min(1e-12))
+@dataclass(frozen=True)
+class _Batch:
+    """What every step of one refinement shares: the objects' points (G, N, 3) and `valid` (G, N),
+    the same centred on their centroids (the distances), the fixed depths (G,), ContactNet's folded
+    heads and centroids (G, 1, 3) for these objects, and
+    every step's gripper-surface draws (steps, G, P, 4), grasp g's from its own stream."""
+
+    points: torch.Tensor
+    valid: torch.Tensor
+    cloud: CentredPoints
+    depth: torch.Tensor
+    heads: ProjectedHeads
+    centre: torch.Tensor
+    draws: np.ndarray
 
 
 class Refiner:
@@ -152,32 +162,32 @@ class Refiner:
         for parameter in [*contactnet.parameters(), *scorenet.parameters()]:
             parameter.requires_grad_(False)  # gradients go to the grasps only, not to the weights
         self.config, self.gripper = config or CsjoConfig(), gripper
+        self.score = FoldedScoreNet(self.scorenet)
 
     def _losses(
-        self, params: dict[str, torch.Tensor], depth: torch.Tensor, points: torch.Tensor,
-        valid: torch.Tensor, encoding: tuple[tuple[ProjectedHead, ProjectedHead], torch.Tensor],
-        streams: Sequence[np.random.Generator],
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
-        """(J, contact loss, score loss), each (G,), at the current parameters."""
+        self, params: dict[str, torch.Tensor], batch: _Batch, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(J, contact loss, score loss), each (G,), at the current parameters and `step`'s draws."""
         c = self.config
+        points, valid, depth = batch.points, batch.valid, batch.depth
         t, width = params["translation"], params["width"]
         rotation = approach_angle_to_matrix(params["approach"], angle_from_code(params["angle_code"]))
-        draws = surface_draws(streams, c.gripper_points)
-        canonical = gripper_points(width.detach().numpy(), depth.numpy(), draws, self.gripper)
+        canonical = gripper_points(width.detach().numpy(), depth.numpy(), batch.draws[step], self.gripper)
         canonical_t = torch.from_numpy(canonical).to(points)
         left, right = contact_points(t, rotation, width, depth, self.gripper.contact_h_m)
-        d, pd = contact_maps(points, left, right, c.form)
+        geometry = contact_geometry(batch.cloud, t, left, right, rotation[..., 1])
+        d, pd = maps_from_distances(geometry.delta, geometry.projected, c.form)
         with torch.no_grad():
             posed = pose_points(canonical_t, t, rotation)
-            d_hat, pd_hat = self.contactnet.maps_projected(encoding[0], encoding[1], posed)
+            d_hat, pd_hat = self.contactnet.maps_projected(batch.heads, batch.centre, posed)
         l_d = contact_map_loss(d_hat, d, valid, c.form)
         l_pd = contact_map_loss(pd_hat, pd, valid, c.form)
         contact = l_d + (c.alpha * l_pd if c.projection_term else 0.0)
-        s_hat = self.scorenet(points, valid, t, rotation, width, depth, canonical_t)
+        s_hat = self.score(points, valid, t, rotation, width, depth, canonical_t)
         score = c.target_score - (torch.clamp(s_hat, max=c.target_score) if c.clamp_score else s_hat)
-        centre_distance = _nearest_distance(points, valid, t[:, None, :])[:, 0]
-        centre = torch.relu(torch.relu(centre_distance - CENTRE_SLACK_M) - CENTRE_SLACK_M)
-        delta = _nearest_distance(points, valid, torch.stack([left, right], dim=1))
+        nearest = geometry.nearest  # the grasp point's and both contacts' distances to the cloud
+        centre = torch.relu(torch.relu(nearest[:, 0] - CENTRE_SLACK_M) - CENTRE_SLACK_M)
+        delta = nearest[:, 1:]
         band = torch.relu(delta - CONTACT_FAR_M) + CONTACT_NEAR_WEIGHT * torch.relu(CONTACT_NEAR_M - delta)
         objective = c.gamma * centre + band.mean(dim=1)
         if c.contact_term:
@@ -243,19 +253,21 @@ class Refiner:
         c = self.config
         with torch.no_grad():
             features, centre = self.contactnet.encode_object(points, valid)
-            encoding = (self.contactnet.project_object(features), centre)
+            heads = self.contactnet.project_object(features)
+        draws = surface_draws(streams, c.gripper_points, steps=c.iterations + 1)
+        cloud = CentredPoints.of(points, centre, valid)
+        batch = _Batch(points, valid, cloud, grasps.depth.detach(), heads, centre, draws)
         params = self._params(grasps)
         for value in params.values():
             value.requires_grad_(True)
         rates = {"translation": c.lr_translation, "approach": c.lr_approach, "angle_code": c.lr_angle,
                  "width": c.lr_width}  # fmt: skip
-        optimiser = torch.optim.Adam([{"params": [params[k]], "lr": rates[k]} for k in params])
+        optimiser = torch.optim.Adam([{"params": [params[k]], "lr": rates[k]} for k in params], fused=True)
         active = torch.ones_like(grasps.score, dtype=torch.bool)
-        depth = grasps.depth.detach()
         path = [self._snapshot(params)] if c.record_path else []
         initial = None
-        for _ in range(c.iterations):
-            objective, contact, score = self._losses(params, depth, points, valid, encoding, streams)
+        for step in range(c.iterations):
+            objective, contact, score = self._losses(params, batch, step)
             if initial is None:
                 initial = torch.stack([contact, score], dim=1).detach()
             optimiser.zero_grad(set_to_none=True)
@@ -267,7 +279,7 @@ class Refiner:
             if c.record_path:
                 path.append(self._snapshot(params))
         with torch.no_grad():
-            _, contact, score = self._losses(params, depth, points, valid, encoding, streams)
+            _, contact, score = self._losses(params, batch, c.iterations)
         final = torch.stack([contact, score], dim=1)
         if initial is None:
             initial = final.clone()

@@ -20,7 +20,8 @@ from typing import Any
 import torch
 from torch import nn
 
-from policies.learned.layers import PointwiseMLP
+from policies.csjo.pooled_mlp import pooled_mlp
+from policies.learned.layers import PointwiseMLP, fold, run_folded
 
 # Point coordinates in the grasp frame are divided by this, so inputs are of order one.
 LOCAL_SCALE_M = 0.05
@@ -55,6 +56,18 @@ class ScoreNet(nn.Module):
             nn.Linear(joint, c.head_dim), nn.BatchNorm1d(c.head_dim), nn.ReLU(), nn.Linear(c.head_dim, 1)
         )
 
+    def local(
+        self, points: torch.Tensor, valid: torch.Tensor, translation: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The `local_points` (B, k, 3) nearest each grasp point t (B, 3) and their valid (B, k)."""
+        k = min(self.config.local_points, points.shape[1])
+        with torch.no_grad():
+            gap = (points - translation[:, None, :]).square().sum(-1).masked_fill(~valid, torch.inf)
+            nearest = torch.topk(gap, k, dim=1, largest=False).indices  # (B, k)
+        points = torch.gather(points, 1, nearest[..., None].expand(-1, -1, 3))
+        valid = torch.gather(valid, 1, nearest)
+        return points, valid
+
     def forward(
         self,
         points: torch.Tensor,
@@ -65,19 +78,62 @@ class ScoreNet(nn.Module):
         depth: torch.Tensor,
         gripper: torch.Tensor,
     ) -> torch.Tensor:
-        k = min(self.config.local_points, points.shape[1])
-        with torch.no_grad():
-            gap = (points - translation[:, None, :]).square().sum(-1).masked_fill(~valid, torch.inf)
-            nearest = torch.topk(gap, k, dim=1, largest=False).indices  # (B, k)
-        points = torch.gather(points, 1, nearest[..., None].expand(-1, -1, 3))
-        valid = torch.gather(valid, 1, nearest)
+        points, valid = self.local(points, valid, translation)
         local = (points - translation[:, None, :]) @ rotation / LOCAL_SCALE_M
         n = points.shape[1]
         opening = torch.stack([width, depth], dim=-1)[:, None, :].expand(-1, n, -1) / LOCAL_SCALE_M
         encoded = self.points(torch.cat([local, opening], dim=-1))
-        if not bool(valid.all()):  # refinement's crops are all valid: the mask would copy for nothing
+        if not bool(valid.all()):
             encoded = encoded.masked_fill(~valid[..., None], -torch.inf)
         encoded = encoded.amax(dim=1)
         encoded = torch.where(torch.isfinite(encoded), encoded, torch.zeros_like(encoded))
         grip = self.gripper(gripper / LOCAL_SCALE_M).amax(dim=1)
         return self.head(torch.cat([encoded, grip], dim=-1))[:, 0]
+
+
+class FoldedScoreNet:
+    """A trained ScoreNet in eval mode, restated for the 300 steps of test-time refinement: the
+    same scores and gradients (to float32 rounding) in fewer passes over the (B, k, C) activations.
+
+    Every BatchNorm is folded once; the grasp frame is applied to the first layer's weights
+    (((p - t) R / s) W = (p - t) (R W / s), a (3, C) product per grasp instead of rotating every
+    point); the max-pool is taken before the last layer's bias and ReLU (both monotonic in each
+    channel, so the pooled values are the same), and its backward runs on the winning points only
+    (`pooled_mlp`).
+    """
+
+    def __init__(self, net: ScoreNet) -> None:
+        if net.training:
+            raise ValueError("FoldedScoreNet needs a ScoreNet in eval mode (call .eval() first)")
+        self.net = net
+        with torch.no_grad():
+            self.points = net.points.folded()
+            self.gripper = net.gripper.folded()
+            first, norm, _, out = net.head
+            assert isinstance(first, nn.Linear) and isinstance(norm, nn.BatchNorm1d)
+            assert isinstance(out, nn.Linear)
+            self.head = fold(first, norm)
+            self.out = (out.weight, out.bias)
+
+    def __call__(
+        self,
+        points: torch.Tensor,
+        valid: torch.Tensor,
+        translation: torch.Tensor,
+        rotation: torch.Tensor,
+        width: torch.Tensor,
+        depth: torch.Tensor,
+        gripper: torch.Tensor,
+    ) -> torch.Tensor:
+        """Scores (B,), as `ScoreNet.forward`."""
+        points, valid = self.net.local(points, valid, translation)
+        (w1, b1), *middle, (w_last, b_last) = self.points
+        frame = rotation @ (w1[:, :3].T / LOCAL_SCALE_M)  # (B, 3, C1)
+        offset = torch.stack([width, depth], dim=-1) @ (w1[:, 3:].T / LOCAL_SCALE_M) + b1  # (B, C1)
+        first = torch.baddbmm(offset[:, None], points - translation[:, None, :], frame)  # (B, k, C1)
+        pooled = pooled_mlp(first, middle, w_last, None if bool(valid.all()) else valid)
+        encoded = (pooled + b_last).relu()  # an all-invalid crop pools to 0, as ScoreNet
+        with torch.no_grad():
+            grip = run_folded(gripper / LOCAL_SCALE_M, self.gripper).amax(dim=1)
+        hidden = (torch.cat([encoded, grip], dim=-1) @ self.head[0].T + self.head[1]).relu()
+        return (hidden @ self.out[0].T + self.out[1])[:, 0]

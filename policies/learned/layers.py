@@ -52,17 +52,37 @@ class PointwiseMLP(nn.Module):
         pairs = zip(self.linears, self.norms, strict=True)
         return [(cast(nn.Linear, linear), cast(nn.BatchNorm1d, norm)) for linear, norm in pairs]
 
+    def folded(self) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """Each layer's eval (weight (C_out, C_in), bias (C_out,)) with its BatchNorm folded in."""
+        return [fold(linear, norm) for linear, norm in self.layers()]
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        lead = x.shape[:-1]
-        x = x.reshape(-1, x.shape[-1])
-        for linear, norm in self.layers():
-            if self.training or norm.running_var is None or norm.running_mean is None:
+        if self.training or any(norm.running_var is None for _, norm in self.layers()):
+            lead = x.shape[:-1]
+            x = x.reshape(-1, x.shape[-1])
+            for linear, norm in self.layers():
                 x = norm(linear(x)).relu_()
-                continue
-            scale = norm.weight * torch.rsqrt(norm.running_var + norm.eps)
-            bias = norm.bias - norm.running_mean * scale
-            x = (x @ (linear.weight * scale[:, None]).T).add_(bias).relu_()
-        return x.reshape(*lead, x.shape[-1])
+            return x.reshape(*lead, x.shape[-1])
+        return run_folded(x, self.folded())
+
+
+def fold(linear: nn.Linear, norm: nn.BatchNorm1d) -> tuple[torch.Tensor, torch.Tensor]:
+    """A Linear followed by an eval BatchNorm as one affine map: weight (H, C), bias (H,)."""
+    if norm.running_var is None or norm.running_mean is None:
+        raise ValueError("fold needs a BatchNorm that tracks running statistics")
+    scale = norm.weight * torch.rsqrt(norm.running_var + norm.eps)
+    shift = norm.running_mean if linear.bias is None else norm.running_mean - linear.bias
+    return linear.weight * scale[:, None], norm.bias - shift * scale
+
+
+def run_folded(x: torch.Tensor, layers: list[tuple[torch.Tensor, torch.Tensor]]) -> torch.Tensor:
+    """(..., C_in) -> (..., C_out) through folded layers (`PointwiseMLP.folded`), each a product,
+    the bias and ReLU in place."""
+    lead = x.shape[:-1]
+    x = x.reshape(-1, x.shape[-1])
+    for weight, bias in layers:
+        x = (x @ weight.T).add_(bias).relu_()
+    return x.reshape(*lead, x.shape[-1])
 
 
 def pointwise_head(cin: int, hidden: tuple[int, ...], cout: int) -> nn.Sequential:

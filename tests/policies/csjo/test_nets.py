@@ -1,11 +1,13 @@
-"""ContactNet and ScoreNet: shapes, the split forward, and ScoreNet's invariances and gradients."""
+"""ContactNet and ScoreNet: shapes, the split forward, ScoreNet's invariances and gradients, and the
+folded forms refinement runs."""
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from policies.csjo.contactnet import ContactNet, ContactNetConfig
-from policies.csjo.scorenet import ScoreNet, ScoreNetConfig
+from policies.csjo.scorenet import FoldedScoreNet, ScoreNet, ScoreNetConfig
 from policies.learned.rotation import approach_angle_to_matrix
 
 TINY_CONTACT = ContactNetConfig(sa1_points=16, sa1_samples=8, sa2_points=4, sa2_samples=4, feature_dim=8,
@@ -94,3 +96,43 @@ def test_contactnet_projected_heads_match_the_plain_ones_in_eval() -> None:
         fast = net.maps_projected(net.project_object(features), centre, gripper)
     torch.testing.assert_close(fast[0], plain[0], atol=1e-5, rtol=1e-4)
     torch.testing.assert_close(fast[1], plain[1], atol=1e-5, rtol=1e-4)
+
+
+def _trained_score_net() -> ScoreNet:
+    """A tiny ScoreNet whose BatchNorms hold running statistics away from their initial values."""
+    torch.manual_seed(0)
+    net = ScoreNet(TINY_SCORE).train()
+    points, valid = _object(4, 30)
+    for _ in range(3):
+        net(points, valid, *_grasp(4), torch.rand(4, 64, 3) * 0.1)
+    return net.eval()
+
+
+def test_folded_scorenet_gives_the_module_scores_and_gradients() -> None:
+    net = _trained_score_net()
+    folded = FoldedScoreNet(net)
+    points, valid = _object(2, 30)
+    points[1, 10:20] = points[1, :10]  # duplicated points (a small object's crop) tie in the max-pool
+    gripper = torch.rand(2, 64, 3) * 0.1
+    results = []
+    for score in (net, folded):
+        t, rotation, width, depth = (x.clone().requires_grad_(True) for x in _grasp(2))
+        value = score(points, valid, t, rotation, width, depth, gripper)
+        value.sum().backward()
+        results.append((value.detach(), *(x.grad for x in (t, rotation, width))))
+    for ours, theirs in zip(*results, strict=True):
+        torch.testing.assert_close(ours, theirs, atol=1e-5, rtol=1e-4)
+
+
+def test_folded_scorenet_scores_an_all_invalid_crop_as_the_module_does() -> None:
+    net = _trained_score_net()
+    points, valid = _object(2, 30)
+    valid[0] = False
+    args = (points, valid, *_grasp(2), torch.rand(2, 64, 3) * 0.1)
+    with torch.no_grad():
+        torch.testing.assert_close(FoldedScoreNet(net)(*args), net(*args), atol=1e-5, rtol=1e-4)
+
+
+def test_folded_scorenet_refuses_a_net_in_training_mode() -> None:
+    with pytest.raises(ValueError, match="eval mode"):
+        FoldedScoreNet(ScoreNet(TINY_SCORE).train())

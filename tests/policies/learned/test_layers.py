@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 from torch import nn
 
-from policies.learned.layers import Conv3d, PointwiseMLP
+from policies.learned.layers import Conv3d, PointwiseMLP, fold
 
 
 def test_conv3d_matches_the_stock_convolution_at_batch_one() -> None:
@@ -48,3 +49,15 @@ def test_pointwise_mlp_is_a_shared_mlp_in_training_and_folds_batchnorm_in_eval()
     mlp.eval()
     reference.eval()
     torch.testing.assert_close(mlp(x), reference(columns).transpose(1, 2).reshape(2, 50, 7, 32))
+
+
+def test_fold_keeps_a_linear_bias_and_refuses_a_norm_without_statistics() -> None:
+    torch.manual_seed(2)
+    linear, norm = torch.nn.Linear(4, 6), torch.nn.BatchNorm1d(6)
+    x = torch.randn(20, 4)
+    norm(linear(x))  # running statistics away from their initial values
+    norm.eval()
+    weight, bias = fold(linear, norm)
+    torch.testing.assert_close(x @ weight.T + bias, norm(linear(x)))
+    with pytest.raises(ValueError, match="running statistics"):
+        fold(linear, torch.nn.BatchNorm1d(6, track_running_stats=False))
