@@ -1,15 +1,17 @@
 """Measure C-SJO refinement: 300 Adam steps of every grasp of a scene, and where the time goes.
 
 The scene is the target's: 25 grasps (5 objects x 5), each on 256 surface points of its object,
-five boxes of 6 x 4 x 4 cm in a row. The networks' weights do not change the cost (the accept rule
-aside, every step is the same work), so untrained ContactNet and ScoreNet with a fixed seed are
-timed. For each thread count: a warm-up, then `--repeats` timed
+five boxes of 6 x 4 x 4 cm in a row. The shipped ContactNet and ScoreNet are timed by default (the
+cost a run pays: ScoreNet's max-pool backward visits only the points that win a channel, so the
+weights change the work a little); `--weights untrained` times freshly seeded ones (a checkout with
+no shipped weights, or a new size). For each thread count: a warm-up, then `--repeats` timed
 refinements, and one profiled refinement whose top functions say where the time goes. The shares
 of the two networks are measured by subtraction: the same refinement with ScoreNet, then
 ContactNet's per-step maps, replaced by a constant of the same shape (what remains is the gripper
 points, the contact maps and their losses, Adam and autograd's bookkeeping).
 
-Run:  python -m benchmarks.csjo_refine [--repeats 5] [--threads 1 2] [--conditions TEXT]
+Run:  python -m benchmarks.csjo_refine [--repeats 5] [--threads 1 2] [--weights shipped|untrained]
+          [--conditions TEXT]
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from harness.runner.worker import THREAD_VARIABLES, math_threads
 from policies.csjo.contactnet import ContactNet
 from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner
 from policies.csjo.scorenet import ScoreNet
+from policies.csjo.weights import load_net
 
 RESULTS = Path(__file__).parent / "results" / "csjo_refine.json"
 GRASPS, POINTS = 25, 256
@@ -70,9 +73,19 @@ def _refine(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> flo
     return time.perf_counter() - start
 
 
-def _without(part: str) -> Refiner:
+def _refiner(weights: str) -> Refiner:
+    """A refiner of every grasp (none skipped) with the shipped or freshly seeded networks."""
+    if weights == "shipped":
+        contactnet, scorenet = load_net("contactnet"), load_net("scorenet")
+    else:
+        torch.manual_seed(0)
+        contactnet, scorenet = ContactNet(), ScoreNet()
+    return Refiner(contactnet, scorenet, CsjoConfig(skip_score_above=None))  # type: ignore[arg-type]
+
+
+def _without(part: str, weights: str) -> Refiner:
     """A refiner whose ScoreNet (`part` "scorenet") or ContactNet maps ("contactnet") cost nothing."""
-    refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
+    refiner = _refiner(weights)
     if part == "scorenet":
         refiner.score = lambda points, valid, t, rotation, width, depth, gripper: 0.0 * width  # type: ignore[method-assign, assignment]
     else:
@@ -87,6 +100,7 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, nargs="*", default=[1, 2])
+    parser.add_argument("--weights", choices=("shipped", "untrained"), default="shipped")
     parser.add_argument("--conditions", default="nothing else running", help="what shared the machine")
     args = parser.parse_args()
     if any(name not in os.environ for name in THREAD_VARIABLES):
@@ -94,8 +108,7 @@ def main() -> None:
         # second core: measure with the variables a run's workers start with
         with math_threads(WORKER_MATH_THREADS):
             os.execv(sys.executable, [sys.executable, "-m", "benchmarks.csjo_refine", *sys.argv[1:]])
-    torch.manual_seed(0)
-    refiner = Refiner(ContactNet(), ScoreNet(), CsjoConfig(skip_score_above=None))
+    refiner = _refiner(args.weights)
     grasps, points = _scene(0)
     rows = {}
     for threads in args.threads:
@@ -111,7 +124,7 @@ def main() -> None:
         median = statistics.median(times)
         without = {}
         for part in ("scorenet", "contactnet"):
-            stubbed = _without(part)
+            stubbed = _without(part, args.weights)
             _refine(stubbed, grasps, points)
             without[part] = statistics.median(_refine(stubbed, grasps, points) for _ in range(args.repeats))
         rows[str(threads)] = {
@@ -126,8 +139,9 @@ def main() -> None:
         }
         print(threads, "threads:", rows[str(threads)]["median_s"], "s", flush=True)
     thread_env = {name: os.environ[name] for name in THREAD_VARIABLES}
+    nets = {"contactnet": refiner.contactnet.config.to_json(), "scorenet": refiner.scorenet.config.to_json()}
     result = {"machine": machine_info(("torch", "numpy")), "conditions": args.conditions, "grasps": GRASPS,
-              "thread_variables": thread_env,
+              "thread_variables": thread_env, "weights": args.weights, "nets": nets,
               "points": POINTS, "iterations": refiner.config.iterations, "threads": rows}  # fmt: skip
     RESULTS.write_text(json.dumps(result, indent=1) + "\n")
 

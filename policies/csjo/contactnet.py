@@ -33,8 +33,8 @@ class ContactNetConfig:
     sa2_radius_m: float = 0.1
     sa2_samples: int = 16
     feature_dim: int = 64
-    gripper_dim: int = 64
-    head_dim: int = 64
+    gripper_dim: int = 32
+    head_dim: int = 32
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

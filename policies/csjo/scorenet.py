@@ -33,10 +33,10 @@ class ScoreNetConfig:
     (of the `object_points` a crop has), the ones a grasp touches or collides with."""
 
     object_points: int = 256
-    local_points: int = 128
-    point_dims: tuple[int, ...] = (32, 64, 128)
+    local_points: int = 64
+    point_dims: tuple[int, ...] = (32, 64, 64)
     gripper_dims: tuple[int, ...] = (32, 64)
-    head_dim: int = 128
+    head_dim: int = 64
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
