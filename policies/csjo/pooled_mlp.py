@@ -1,9 +1,10 @@
 """A shared point MLP followed by a max-pool, whose backward visits only the points that won the pool.
 
-ScoreNet pools 128 channels over the 128 points nearest the grasp; the gradient of the pooled
+ScoreNet pools 64 channels over the 64 points nearest the grasp; the gradient of the pooled
 feature reaches one point per channel, so typically a third to a half of the points carry any
-gradient and the rest would be multiplied back through every layer to give zeros. The backward runs
-the layers backwards on the winning points alone. Each point's MLP is independent of the others,
+gradient (the shipped ScoreNet on csjo_refine's scene: 34 to 53 %), and the rest would be
+multiplied back through every layer to give zeros. The backward runs the layers backwards on the
+winning points alone. Each point's MLP is independent of the others,
 so this is autograd's gradient but for exact ties: where several points hold a channel's maximum,
 one of them takes its whole gradient (torch's `amax` splits it). For a point repeated in a crop
 drawn with replacement that is the same gradient (the copies have the same Jacobian); distinct
