@@ -136,8 +136,8 @@ def angle_from_code(code: torch.Tensor) -> torch.Tensor:
 class _Batch:
     """What every step of one refinement shares: the objects' points (G, N, 3) and `valid` (G, N),
     the same centred on their centroids (the distances), the fixed depths (G,), ContactNet's folded
-    heads and centroids (G, 1, 3) for these objects, and
-    every step's gripper-surface draws (steps, G, P, 4), grasp g's from its own stream."""
+    heads and centroids (G, 1, 3) for these objects, and every step's gripper-surface draws
+    (steps, G, P, 4), grasp g's from its own stream."""
 
     points: torch.Tensor
     valid: torch.Tensor
