@@ -34,7 +34,8 @@ from benchmarks.machine import machine_info
 from harness.runner.pool import WORKER_MATH_THREADS
 from harness.runner.worker import THREAD_VARIABLES, math_threads
 from policies.csjo.contactnet import ContactNet
-from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner
+from policies.csjo.grasp_tensors import GraspTensors
+from policies.csjo.refine import CsjoConfig, Refiner
 from policies.csjo.scorenet import ScoreNet
 from policies.csjo.weights import load_net
 
@@ -42,7 +43,7 @@ RESULTS = Path(__file__).parent / "results" / "csjo_refine.json"
 GRASPS, POINTS = 25, 256
 
 
-def _scene(seed: int) -> tuple[GraspTensors, torch.Tensor]:
+def refine_scene(seed: int) -> tuple[GraspTensors, torch.Tensor]:
     """25 top-down grasps on five 6 x 4 x 4 cm boxes' surface points."""
     rng = np.random.default_rng(seed)
     half = np.array([0.03, 0.02, 0.02])
@@ -65,7 +66,7 @@ def _scene(seed: int) -> tuple[GraspTensors, torch.Tensor]:
     return grasps, points
 
 
-def _refine(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> float:
+def time_refinement(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> float:
     valid = torch.ones(points.shape[:2], dtype=torch.bool)
     streams = [np.random.default_rng([0, g]) for g in range(GRASPS)]
     start = time.perf_counter()
@@ -73,19 +74,20 @@ def _refine(refiner: Refiner, grasps: GraspTensors, points: torch.Tensor) -> flo
     return time.perf_counter() - start
 
 
-def _refiner(weights: str) -> Refiner:
+def make_refiner(weights: str, iterations: int = CsjoConfig.iterations) -> Refiner:
     """A refiner of every grasp (none skipped) with the shipped or freshly seeded networks."""
     if weights == "shipped":
         contactnet, scorenet = load_net("contactnet"), load_net("scorenet")
     else:
         torch.manual_seed(0)
         contactnet, scorenet = ContactNet(), ScoreNet()
-    return Refiner(contactnet, scorenet, CsjoConfig(skip_score_above=None))  # type: ignore[arg-type]
+    config = CsjoConfig(skip_score_above=None, iterations=iterations)
+    return Refiner(contactnet, scorenet, config)  # type: ignore[arg-type]
 
 
-def _without(part: str, weights: str) -> Refiner:
+def refiner_without(part: str, weights: str, iterations: int = CsjoConfig.iterations) -> Refiner:
     """A refiner whose ScoreNet (`part` "scorenet") or ContactNet maps ("contactnet") cost nothing."""
-    refiner = _refiner(weights)
+    refiner = make_refiner(weights, iterations)
     if part == "scorenet":
         refiner.score = lambda points, valid, t, rotation, width, depth, gripper: 0.0 * width  # type: ignore[method-assign, assignment]
     else:
@@ -108,25 +110,26 @@ def main() -> None:
         # second core: measure with the variables a run's workers start with
         with math_threads(WORKER_MATH_THREADS):
             os.execv(sys.executable, [sys.executable, "-m", "benchmarks.csjo_refine", *sys.argv[1:]])
-    refiner = _refiner(args.weights)
-    grasps, points = _scene(0)
+    refiner = make_refiner(args.weights)
+    grasps, points = refine_scene(0)
     rows = {}
     for threads in args.threads:
         torch.set_num_threads(threads)
-        _refine(refiner, grasps, points)
-        times = [_refine(refiner, grasps, points) for _ in range(args.repeats)]
+        time_refinement(refiner, grasps, points)
+        times = [time_refinement(refiner, grasps, points) for _ in range(args.repeats)]
         profiler = cProfile.Profile()
         profiler.enable()
-        _refine(refiner, grasps, points)
+        time_refinement(refiner, grasps, points)
         profiler.disable()
         text = io.StringIO()
         pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(8)
         median = statistics.median(times)
         without = {}
         for part in ("scorenet", "contactnet"):
-            stubbed = _without(part, args.weights)
-            _refine(stubbed, grasps, points)
-            without[part] = statistics.median(_refine(stubbed, grasps, points) for _ in range(args.repeats))
+            stubbed = refiner_without(part, args.weights)
+            time_refinement(stubbed, grasps, points)
+            again = [time_refinement(stubbed, grasps, points) for _ in range(args.repeats)]
+            without[part] = statistics.median(again)
         rows[str(threads)] = {
             "median_s": round(median, 3),
             "min_s": round(min(times), 3),

@@ -21,7 +21,8 @@ from scipy.spatial import KDTree
 
 from policies.base import PolicyError
 from policies.csjo.contactnet import ContactNet
-from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner
+from policies.csjo.grasp_tensors import GraspTensors
+from policies.csjo.refine import CsjoConfig, Refiner
 from policies.csjo.scorenet import ScoreNet
 from policies.csjo.segment import segment_objects
 from policies.csjo.weights import load_net

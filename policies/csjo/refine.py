@@ -22,8 +22,8 @@ they are, as the authors skip them. The ablations of the paper's Table 2 switch 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields, replace
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
@@ -31,6 +31,7 @@ import torch
 from policies.csjo.contact_geometry import CentredPoints, contact_geometry
 from policies.csjo.contact_map import ContactMapForm, contact_map_loss, maps_from_distances
 from policies.csjo.contactnet import ContactNet, ProjectedHeads
+from policies.csjo.grasp_tensors import GraspTensors, angle_code, angle_from_code
 from policies.csjo.gripper_points import GRIPPER_POINTS, gripper_points, pose_points, surface_draws
 from policies.csjo.scorenet import FoldedScoreNet, ScoreNet
 from policies.gripper import ROBOTIQ_2F85, GripperSpec
@@ -90,28 +91,6 @@ ABLATIONS: dict[str, dict[str, bool]] = {
 
 
 @dataclass
-class GraspTensors:
-    """G grasps: translation (G, 3), approach (G, 3), angle (G,) radians, width (G,), depth (G,)
-    metres, score (G,)."""
-
-    translation: torch.Tensor
-    approach: torch.Tensor
-    angle: torch.Tensor
-    width: torch.Tensor
-    depth: torch.Tensor
-    score: torch.Tensor
-
-    def map(self, fn: Callable[[torch.Tensor], torch.Tensor]) -> GraspTensors:
-        """The same grasps with `fn` applied to every field (a copy, a subset by index)."""
-        return GraspTensors(*(fn(getattr(self, f.name)) for f in fields(self)))
-
-    def put(self, index: torch.Tensor, other: GraspTensors) -> None:
-        """Write `other`'s grasps (K,) into rows `index` (K,) of these, in place."""
-        for f in fields(self):
-            getattr(self, f.name)[index] = getattr(other, f.name)
-
-
-@dataclass
 class Refinement:
     """The refined grasps (the original where not accepted), which were `accepted` (G,) and
     `active` (G,: optimised at all), each grasp's (contact, score) losses `initial` and `final`
@@ -124,12 +103,6 @@ class Refinement:
     initial: torch.Tensor
     final: torch.Tensor
     path: torch.Tensor | None
-
-
-def angle_from_code(code: torch.Tensor) -> torch.Tensor:
-    """theta in [0, pi) from the code (..., 2) = (sin 2 theta, cos 2 theta), unnormalised."""
-    theta = 0.5 * torch.atan2(code[..., 0], code[..., 1])
-    return torch.where(theta < 0, theta + math.pi, theta)
 
 
 @dataclass(frozen=True)
@@ -234,11 +207,10 @@ class Refiner:
 
     @staticmethod
     def _params(grasps: GraspTensors) -> dict[str, torch.Tensor]:
-        angle = grasps.angle
         return {
             "translation": grasps.translation.detach().clone(),
             "approach": grasps.approach.detach().clone(),
-            "angle_code": torch.stack([torch.sin(2 * angle), torch.cos(2 * angle)], dim=-1).detach(),
+            "angle_code": angle_code(grasps.angle).detach(),
             "width": grasps.width.detach().clone(),
         }
 

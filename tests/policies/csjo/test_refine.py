@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import torch
 from test_nets import TINY_CONTACT, TINY_SCORE
 
 from policies.csjo.contactnet import ContactNet
-from policies.csjo.refine import CsjoConfig, GraspTensors, Refiner, angle_from_code
+from policies.csjo.grasp_tensors import GraspTensors
+from policies.csjo.refine import CsjoConfig, Refiner
 from policies.csjo.scorenet import ScoreNet
 
 
@@ -48,12 +47,6 @@ def _streams(g: int) -> list[np.random.Generator]:
 def _on_box(g: int) -> tuple[torch.Tensor, torch.Tensor]:
     points = _box_points()
     return points.expand(g, -1, -1).contiguous(), torch.ones(g, len(points), dtype=torch.bool)
-
-
-def test_the_angle_code_starts_at_the_grasps_angle_without_the_authors_tanh_shift() -> None:
-    angle = torch.tensor([0.1, math.pi / 6, 3.0])
-    code = torch.stack([torch.sin(2 * angle), torch.cos(2 * angle)], dim=-1)
-    torch.testing.assert_close(angle_from_code(code), angle)
 
 
 def test_a_grasp_is_replaced_only_when_both_losses_fell() -> None:
