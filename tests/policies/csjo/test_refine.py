@@ -1,16 +1,22 @@
-"""C-SJO refinement: the accept rule, skipped and broken grasps, batching, and the centre term."""
+"""C-SJO refinement: the accept rule, skipped, broken and exploding grasps, batching, the centre term,
+and an offset, tilted grasp moved toward an antipodal pair."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
 import torch
 from test_nets import TINY_CONTACT, TINY_SCORE
 
+from policies.csjo.contact_map import contact_maps
 from policies.csjo.contactnet import ContactNet
 from policies.csjo.grasp_tensors import GraspTensors
 from policies.csjo.refine import CsjoConfig, Refiner
 from policies.csjo.scorenet import ScoreNet
+from policies.learned.pcr import contact_points
+from policies.learned.rotation import approach_angle_to_matrix
 
 
 def _box_points(n: int = 200) -> torch.Tensor:
@@ -100,6 +106,62 @@ def test_the_centre_term_pulls_a_grasp_floating_above_the_object_onto_it() -> No
     gap = lambda t: float(torch.cdist(t[None], points[0][None])[0].min())  # noqa: E731
     assert gap(grasps.translation) > 0.01
     assert out.accepted[0] and gap(out.grasps.translation) < 0.004
+
+
+def test_an_exploding_step_keeps_the_original_grasp() -> None:
+    refiner = _refiner(CsjoConfig(iterations=20, lr_translation=1e38, lr_width=1e38))
+    points, valid = _on_box(2)
+    grasps = _grasps(2)
+    with np.errstate(invalid="ignore"):  # the gripper points of an infinite width
+        out = refiner.refine(grasps, points, valid, _streams(2))
+    assert not out.accepted.any() and not torch.isfinite(out.final).all()
+    torch.testing.assert_close(out.grasps.translation, grasps.translation)
+    torch.testing.assert_close(out.grasps.width, grasps.width)
+
+
+def _tilted(tilt_rad: float, angle_rad: float, dx_m: float, dy_m: float) -> GraspTensors:
+    """One grasp over the box's top, its approach tilted about y from straight down."""
+    approach = torch.tensor([[math.sin(tilt_rad), 0.0, -math.cos(tilt_rad)]])
+    return GraspTensors(
+        translation=torch.tensor([[dx_m, dy_m, 0.02]]),
+        approach=approach,
+        angle=torch.tensor([angle_rad]),
+        width=torch.tensor([0.05]),
+        depth=torch.tensor([0.02]),
+        score=torch.tensor([0.5]),
+    )
+
+
+def _contacts(grasps: GraspTensors) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    rotation = approach_angle_to_matrix(grasps.approach, grasps.angle)
+    left, right = contact_points(grasps.translation, rotation, grasps.width, grasps.depth)
+    return left, right, rotation
+
+
+@pytest.mark.parametrize("case", [(0.25, 0.4, 0.005, 0.003), (-0.2, -0.35, -0.004, 0.002)])
+def test_an_offset_tilted_grasp_moves_toward_the_antipodal_pair(case: tuple[float, ...]) -> None:
+    """ContactNet stands in as a perfect one: it predicts the maps of the antipodal top-down grasp
+    across the box's 4 cm (closing along y), so the contact loss measures the distance to that
+    grasp's contacts, and the refinement must lower it by moving t, the approach and the angle."""
+    points, valid = _on_box(1)
+    left_star, right_star, _ = _contacts(_tilted(0.0, 0.0, 0.0, 0.0))
+    d_star, pd_star = contact_maps(points, left_star, right_star)
+    refiner = _refiner(CsjoConfig(score_term=False))
+    refiner.contactnet.maps_projected = lambda heads, centre, posed: (d_star, pd_star)  # type: ignore[method-assign]
+    grasps = _tilted(*case)
+    out = refiner.refine(grasps, points, valid, _streams(1))
+
+    def miss(g: GraspTensors) -> tuple[float, float]:
+        """(summed distance of the contacts to the antipodal pair, |closing . y|)."""
+        left, right, rotation = _contacts(g)
+        pair = float((left - left_star).norm() + (right - right_star).norm())
+        swapped = float((left - right_star).norm() + (right - left_star).norm())
+        return min(pair, swapped), abs(float(rotation[0, 1, 1]))
+
+    assert out.accepted[0] and out.final[0, 0] < 0.5 * out.initial[0, 0]
+    (before_m, before_align), (after_m, after_align) = miss(grasps), miss(out.grasps)
+    assert after_m < 0.7 * before_m
+    assert before_align < 0.95 and after_align > 0.99
 
 
 def test_unknown_ablation_lists_the_valid_ones() -> None:
